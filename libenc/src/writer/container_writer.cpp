@@ -1,0 +1,1 @@
+// Placeholder until the writer owner lands it.
