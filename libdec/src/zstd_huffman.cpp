@@ -1,0 +1,150 @@
+// zstd Huffman literals: tree description (RFC 8878 4.2.1) and 1- or 4-stream decoding (4.2.2).
+#include "zstd_internal.h"
+
+namespace giv::dec::zstd {
+namespace {
+
+constexpr unsigned kMaxWeights = 255;  // the last symbol's weight is implied, 256 symbols at most
+
+// 4.2.1.2 FSE-compressed weights: two interleaved states over one backward bitstream.
+bool read_fse_weights(const uint8_t* src, size_t size, uint8_t* w, unsigned* n, Err* err) {
+  int16_t counts[256];
+  unsigned nsym = 0, log = 0;
+  const size_t hdr = read_fse_counts(src, size, 6, 255, counts, &nsym, &log, err);
+  if (hdr == 0) return false;
+  FseEntry t[64];
+  if (!build_fse_table(counts, nsym, log, t, err)) return false;
+  BitReader br;
+  if (!br.init(src + hdr, size - hdr)) return err->corrupt("bad Huffman weight bitstream");
+  br.reload();
+  unsigned s[2];
+  s[0] = br.read(log);
+  s[1] = br.read(log);
+  unsigned k = 0;
+  // Alternate states; once an update reads past the stream start, the other state's symbol is
+  // the last one.
+  for (unsigned i = 0;; i ^= 1) {
+    if (k >= kMaxWeights) return err->corrupt("too many Huffman weights");
+    const FseEntry& e = t[s[i]];
+    w[k++] = e.sym;
+    s[i] = e.base + br.read(e.nb);
+    br.reload();
+    if (br.remaining() < 0) {
+      if (k >= kMaxWeights) return err->corrupt("too many Huffman weights");
+      w[k++] = t[s[i ^ 1]].sym;
+      break;
+    }
+  }
+  *n = k;
+  return true;
+}
+
+}  // namespace
+
+size_t read_huffman_table(const uint8_t* src, size_t size, HufTable* t, Err* err) {
+  if (size < 1) return err->corrupt("missing Huffman tree description"), 0;
+  uint8_t w[256];
+  unsigned n = 0;
+  size_t used;
+  const unsigned hb = src[0];
+  if (hb >= 128) {  // direct representation, 4 bits per weight
+    n = hb - 127;
+    used = 1 + (n + 1) / 2;
+    if (used > size) return err->corrupt("Huffman weights overrun the literals"), 0;
+    for (unsigned i = 0; i < n; ++i) w[i] = (i & 1) ? src[1 + i / 2] & 15 : src[1 + i / 2] >> 4;
+  } else {
+    used = 1 + hb;
+    if (hb == 0 || used > size) return err->corrupt("bad Huffman weights size"), 0;
+    if (!read_fse_weights(src + 1, hb, w, &n, err)) return 0;
+  }
+  uint32_t total = 0;
+  for (unsigned i = 0; i < n; ++i) {
+    if (w[i] > kMaxHufBits) return err->corrupt("Huffman weight too large"), 0;
+    if (w[i]) total += 1u << (w[i] - 1);
+  }
+  if (total == 0) return err->corrupt("Huffman weights all zero"), 0;
+  const unsigned max_bits = highbit(total) + 1;
+  const uint32_t rest = (1u << max_bits) - total;
+  if (max_bits > kMaxHufBits || (rest & (rest - 1)) != 0)
+    return err->corrupt("Huffman weights do not form a prefix code"), 0;
+  w[n++] = uint8_t(highbit(rest) + 1);  // implied last weight
+  // Codes are assigned by increasing weight, then symbol: weight w owns 2^(w-1) table cells.
+  uint32_t start[kMaxHufBits + 2] = {};
+  for (unsigned i = 0; i < n; ++i)
+    if (w[i]) start[w[i]] += 1u << (w[i] - 1);
+  uint32_t acc = 0;
+  for (unsigned k = 1; k <= kMaxHufBits + 1; ++k) {
+    const uint32_t c = start[k];
+    start[k] = acc;
+    acc += c;
+  }
+  for (unsigned s = 0; s < n; ++s) {
+    if (!w[s]) continue;
+    const uint16_t entry = uint16_t(s | (max_bits + 1 - w[s]) << 8);
+    const uint32_t len = 1u << (w[s] - 1);
+    for (uint32_t j = 0; j < len; ++j) t->e[start[w[s]] + j] = entry;
+    start[w[s]] += len;
+  }
+  t->max_bits = max_bits;
+  return used;
+}
+
+namespace {
+
+inline uint8_t decode_symbol(const HufTable& t, BitReader& br, unsigned mb) {
+  const uint16_t e = t.e[br.peek(mb)];
+  br.skip(e >> 8);
+  return uint8_t(e);
+}
+
+}  // namespace
+
+bool decode_huffman(const HufTable& t, bool four_streams, const uint8_t* src, size_t size,
+                    uint8_t* dst, size_t n, Err* err) {
+  const unsigned mb = t.max_bits;
+  const unsigned ns = four_streams ? 4 : 1;
+  BitReader br[4];
+  uint8_t* d[4];
+  uint8_t* e[4];
+  if (!four_streams) {
+    if (!br[0].init(src, size)) return err->corrupt("bad Huffman stream");
+    d[0] = dst;
+    e[0] = dst + n;
+  } else {
+    // Jump table: three 2-byte stream sizes; each stream but the last regenerates ceil(n/4).
+    if (size < 6) return err->corrupt("Huffman jump table truncated");
+    size_t len[4], total = 6;
+    for (int i = 0; i < 3; ++i) total += len[i] = size_t(src[2 * i]) | size_t(src[2 * i + 1]) << 8;
+    if (total > size) return err->corrupt("Huffman jump table overruns the literals");
+    len[3] = size - total;
+    const size_t seg = (n + 3) / 4;
+    if (3 * seg > n) return err->corrupt("too few literals for 4 streams");
+    const uint8_t* p = src + 6;
+    for (int i = 0; i < 4; ++i) {
+      if (!br[i].init(p, len[i])) return err->corrupt("bad Huffman stream");
+      p += len[i];
+      d[i] = dst + i * seg;
+      e[i] = i == 3 ? dst + n : d[i] + seg;
+    }
+    // Interleaved main loop: 4 symbols of <= 11 bits per stream per reload.
+    while (e[3] - d[3] >= 4) {
+      for (int i = 0; i < 4; ++i) br[i].reload();
+      for (int k = 0; k < 4; ++k)
+        for (int i = 0; i < 4; ++i) *d[i]++ = decode_symbol(t, br[i], mb);
+    }
+  }
+  for (unsigned i = 0; i < ns; ++i) {
+    while (e[i] - d[i] >= 4) {
+      br[i].reload();
+      for (int k = 0; k < 4; ++k) *d[i]++ = decode_symbol(t, br[i], mb);
+    }
+    while (d[i] < e[i]) {
+      br[i].reload();
+      *d[i]++ = decode_symbol(t, br[i], mb);
+    }
+    if (br[i].remaining() != 0) return err->corrupt("Huffman stream not fully consumed");
+  }
+  return true;
+}
+
+}  // namespace giv::dec::zstd
