@@ -1,0 +1,234 @@
+#include "h264_encoder.hpp"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavutil/error.h>
+#include <libavutil/frame.h>
+#include <libavutil/opt.h>
+#include <libavutil/pixfmt.h>
+}
+
+#include <algorithm>
+#include <cstring>
+
+namespace giv::enc {
+namespace {
+
+std::string av_err(int e) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
+  av_strerror(e, buf, sizeof buf);
+  return buf;
+}
+
+Status codec_error(const std::string& what, int e) {
+  return Status(StatusCode::kCodecError, "h264: " + what + ": " + av_err(e));
+}
+
+// Copies the byte stream without its SEI NAL units (start code included), keeping all other bytes.
+void strip_sei_into(const uint8_t* d, size_t n, std::vector<uint8_t>* out) {
+  out->clear();
+  out->reserve(n);
+  size_t sc;
+  size_t payload = annexb_detail::next_start(d, n, 0, &sc);
+  if (sc > 0) out->insert(out->end(), d, d + sc);  // leading bytes before the first start code
+  while (sc < n) {
+    size_t next_sc;
+    const size_t next_payload = annexb_detail::next_start(d, n, payload, &next_sc);
+    const bool sei = payload < n && (d[payload] & 0x1F) == 6;
+    if (!sei) out->insert(out->end(), d + sc, d + next_sc);
+    sc = next_sc;
+    payload = next_payload;
+  }
+}
+
+}  // namespace
+
+bool annexb_has_idr(const uint8_t* data, size_t size) {
+  bool idr = false;
+  for_each_nal(data, size, [&](int type, const uint8_t*, size_t) { idr |= type == 5; });
+  return idr;
+}
+
+struct H264Encoder::Impl {
+  H264Options opt;
+  AVCodecContext* ctx = nullptr;
+  AVFrame* frame = nullptr;
+  AVPacket* pkt = nullptr;
+  int64_t next_pts = 0;
+  bool flushed = false;
+
+  ~Impl() {
+    av_packet_free(&pkt);
+    av_frame_free(&frame);
+    avcodec_free_context(&ctx);
+  }
+
+  Status drain(std::vector<AccessUnit>* out) {
+    for (;;) {
+      const int r = avcodec_receive_packet(ctx, pkt);
+      if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return Status::ok();
+      if (r < 0) return codec_error("receive_packet", r);
+      AccessUnit au;
+      if (opt.strip_sei) {
+        strip_sei_into(pkt->data, pkt->size, &au.bytes);
+      } else {
+        au.bytes.assign(pkt->data, pkt->data + pkt->size);
+      }
+      au.idr = annexb_has_idr(au.bytes.data(), au.bytes.size());
+      au.frame = pkt->pts;
+      av_packet_unref(pkt);
+      if (au.bytes.empty()) return Status(StatusCode::kCodecError, "h264: empty access unit");
+      out->push_back(std::move(au));
+    }
+  }
+};
+
+H264Encoder::H264Encoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+H264Encoder::~H264Encoder() = default;
+
+std::string H264Encoder::version() {
+  const AVCodec* c = avcodec_find_encoder_by_name("libx264");
+  return c ? std::string(c->name) + " via libavcodec " + LIBAVCODEC_IDENT : "libx264 not available";
+}
+
+StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o) {
+  if (o.width < 1 || o.height < 1 || o.width > 8192 || o.height > 8192) {
+    return Status(StatusCode::kInvalidArgument, "h264: bad picture size");
+  }
+  if (o.bit_depth != 8 && o.bit_depth != 10) {
+    return Status(StatusCode::kInvalidArgument, "h264: bit depth must be 8 or 10");
+  }
+  if (!o.lossless) {
+    if (o.rate == H264Options::Rate::kQp && (o.qp < 0 || o.qp > 51)) {
+      return Status(StatusCode::kInvalidArgument, "h264: qp must be in [0, 51]");
+    }
+    if (o.rate == H264Options::Rate::kCrf && !(o.crf >= 0 && o.crf <= 51)) {
+      return Status(StatusCode::kInvalidArgument, "h264: crf must be in [0, 51]");
+    }
+    if (o.rate == H264Options::Rate::kBitrate && o.bitrate_kbps <= 0) {
+      return Status(StatusCode::kInvalidArgument, "h264: bitrate must be > 0 kbps");
+    }
+  }
+  if (o.fps_num <= 0 || o.fps_den <= 0) return Status(StatusCode::kInvalidArgument, "h264: bad fps");
+  const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
+  if (!codec) return Status(StatusCode::kUnsupported, "h264: libavcodec has no libx264 encoder");
+
+  auto impl = std::make_unique<Impl>();
+  impl->opt = o;
+  AVCodecContext* c = impl->ctx = avcodec_alloc_context3(codec);
+  impl->frame = av_frame_alloc();
+  impl->pkt = av_packet_alloc();
+  if (!c || !impl->frame || !impl->pkt) return Status(StatusCode::kInternal, "h264: out of memory");
+
+  c->width = o.width;
+  c->height = o.height;
+  c->pix_fmt = o.bit_depth == 10 ? AV_PIX_FMT_YUV444P10LE : AV_PIX_FMT_YUV444P;
+  c->time_base = AVRational{o.fps_den, o.fps_num};
+  c->framerate = AVRational{o.fps_num, o.fps_den};
+  c->max_b_frames = 0;
+  c->gop_size = 1 << 30;  // one IDR at the start; later ones only when forced
+  c->keyint_min = 1;
+  c->thread_count = std::max(1, o.threads);
+  c->color_range = AVCOL_RANGE_JPEG;  // full range: x264 must not treat samples as video levels
+  // No AV_CODEC_FLAG_GLOBAL_HEADER: x264 then repeats SPS/PPS in-band before every IDR.
+
+  auto set = [&](const char* k, const char* v) -> Status {
+    const int r = av_opt_set(c->priv_data, k, v, 0);
+    if (r < 0) return codec_error(std::string("option ") + k + "=" + v, r);
+    return Status::ok();
+  };
+  GIV_RETURN_IF_ERROR(set("preset", o.preset.c_str()));
+  GIV_RETURN_IF_ERROR(set("tune", "psnr"));  // psy off: the three planes get equal quality
+  GIV_RETURN_IF_ERROR(set("forced-idr", "1"));
+  if (o.lossless || o.rate == H264Options::Rate::kQp) {
+    GIV_RETURN_IF_ERROR(set("qp", std::to_string(o.lossless ? 0 : o.qp).c_str()));
+  } else if (o.rate == H264Options::Rate::kCrf) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3f", o.crf);
+    GIV_RETURN_IF_ERROR(set("crf", buf));
+  } else {
+    c->bit_rate = int64_t(o.bitrate_kbps) * 1000;
+  }
+  // scenecut off: no spontaneous I/IDR inside a segment; sliced threads off for determinism.
+  GIV_RETURN_IF_ERROR(set("x264-params", "scenecut=0:sliced-threads=0:log=-1"));
+
+  const int r = avcodec_open2(c, codec, nullptr);
+  if (r < 0) return codec_error("avcodec_open2", r);
+
+  AVFrame* f = impl->frame;
+  f->format = c->pix_fmt;
+  f->width = o.width;
+  f->height = o.height;
+  const int ar = av_frame_get_buffer(f, 0);
+  if (ar < 0) return codec_error("av_frame_get_buffer", ar);
+  return std::unique_ptr<H264Encoder>(new H264Encoder(std::move(impl)));
+}
+
+Status H264Encoder::encode(const PlanarImage& img, bool force_idr, std::vector<AccessUnit>* out) {
+  Impl& m = *impl_;
+  if (m.flushed) return Status(StatusCode::kInvalidArgument, "h264: encode after flush");
+  if (img.width != m.opt.width || img.height != m.opt.height) {
+    return Status(StatusCode::kInvalidArgument, "h264: picture size differs from the encoder's");
+  }
+  const size_t n = size_t(img.width) * img.height;
+  for (int p = 0; p < 3; ++p) {
+    if (img.plane[p].size() != n) return Status(StatusCode::kInvalidArgument, "h264: plane size");
+  }
+  // The encoder may still reference the previous buffer (lookahead): get a writable one.
+  int r = av_frame_make_writable(m.frame);
+  if (r < 0) return codec_error("av_frame_make_writable", r);
+  const uint16_t maxv = uint16_t((1u << m.opt.bit_depth) - 1);
+  for (int p = 0; p < 3; ++p) {
+    const uint16_t* src = img.plane[p].data();
+    for (int y = 0; y < img.height; ++y) {
+      const uint16_t* s = src + size_t(y) * img.width;
+      if (m.opt.bit_depth == 10) {
+        auto* d = reinterpret_cast<uint16_t*>(m.frame->data[p] + size_t(y) * m.frame->linesize[p]);
+        for (int x = 0; x < img.width; ++x) d[x] = std::min(s[x], maxv);
+      } else {
+        uint8_t* d = m.frame->data[p] + size_t(y) * m.frame->linesize[p];
+        for (int x = 0; x < img.width; ++x) d[x] = uint8_t(std::min(s[x], maxv));
+      }
+    }
+  }
+  m.frame->pts = m.next_pts++;
+  m.frame->pict_type = (force_idr || m.frame->pts == 0) ? AV_PICTURE_TYPE_I : AV_PICTURE_TYPE_NONE;
+  r = avcodec_send_frame(m.ctx, m.frame);
+  if (r < 0) return codec_error("send_frame", r);
+  return m.drain(out);
+}
+
+Status H264Encoder::flush(std::vector<AccessUnit>* out) {
+  Impl& m = *impl_;
+  if (m.flushed) return Status::ok();
+  m.flushed = true;
+  const int r = avcodec_send_frame(m.ctx, nullptr);
+  if (r < 0) return codec_error("flush", r);
+  return m.drain(out);
+}
+
+Status encode_gop(const H264Options& options, const std::vector<const PlanarImage*>& images,
+                  std::vector<AccessUnit>* out) {
+  out->clear();
+  if (images.empty()) return Status::ok();
+  auto enc = H264Encoder::create(options);
+  if (!enc.is_ok()) return enc.status();
+  for (size_t i = 0; i < images.size(); ++i) {
+    GIV_RETURN_IF_ERROR(enc.value()->encode(*images[i], i == 0, out));
+  }
+  GIV_RETURN_IF_ERROR(enc.value()->flush(out));
+  if (out->size() != images.size()) {
+    return Status(StatusCode::kCodecError, "h264: got " + std::to_string(out->size()) +
+                                               " access units for " + std::to_string(images.size()) +
+                                               " pictures");
+  }
+  for (size_t i = 0; i < out->size(); ++i) {
+    if ((*out)[i].frame != int64_t(i)) {
+      return Status(StatusCode::kCodecError, "h264: access units out of order");
+    }
+  }
+  if (!(*out)[0].idr) return Status(StatusCode::kCodecError, "h264: first access unit is no IDR");
+  return Status::ok();
+}
+
+}  // namespace giv::enc

@@ -1,0 +1,114 @@
+// H.264 4:4:4 encoding of geometry images through libavcodec + libx264.
+// X, Y, Z go straight into the Y, Cb, Cr planes (never RGB: ffmpeg would convert it lossily).
+// One H264Encoder codes one closed GOP: the first frame is an IDR carrying SPS/PPS, there are no
+// B-frames (decode order = presentation order) and every output access unit is Annex B. The GIV
+// encoder creates one instance per segment and tier, so every segment decodes on its own.
+#ifndef GIV_ENC_H264_ENCODER_HPP
+#define GIV_ENC_H264_ENCODER_HPP
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "status.hpp"
+
+namespace giv::enc {
+
+struct H264Options {
+  int width = 0, height = 0;  // >= 1 each (odd sizes are fine in 4:4:4)
+  int bit_depth = 10;         // 10: AV_PIX_FMT_YUV444P10LE, 8: AV_PIX_FMT_YUV444P
+  enum class Rate { kQp, kCrf, kBitrate };
+  Rate rate = Rate::kQp;
+  int qp = 20;            // kQp: 0..51 (0 = lossless)
+  double crf = 20;        // kCrf; note crf 0 is NOT lossless at 10 bits
+  int bitrate_kbps = 0;   // kBitrate (average bitrate)
+  bool lossless = false;  // overrides rate: qp 0
+  std::string preset = "medium";
+  int fps_num = 30, fps_den = 1;
+  int threads = 1;        // x264 threads; a fixed count keeps output deterministic
+  bool strip_sei = true;  // drop SEI NAL units (x264's option banner): not needed for decoding
+};
+
+// One coded picture: an H.264 access unit in Annex B byte-stream format.
+struct AccessUnit {
+  std::vector<uint8_t> bytes;
+  bool idr = false;    // contains an IDR slice (NAL type 5)
+  int64_t frame = 0;   // index of the picture within this encoder's input (presentation order)
+};
+
+// Geometry image samples: three planes (X, Y, Z) of width*height values in [0, 2^bit_depth),
+// row-major, tightly packed.
+struct PlanarImage {
+  int width = 0, height = 0;
+  std::vector<uint16_t> plane[3];
+};
+
+class H264Encoder {
+ public:
+  static StatusOr<std::unique_ptr<H264Encoder>> create(const H264Options& options);
+  ~H264Encoder();
+  H264Encoder(const H264Encoder&) = delete;
+  H264Encoder& operator=(const H264Encoder&) = delete;
+
+  // Queues one picture; appends any access units that became ready to *out.
+  // force_idr makes this picture an IDR (the first picture always is one).
+  Status encode(const PlanarImage& image, bool force_idr, std::vector<AccessUnit>* out);
+  // Drains the encoder (end of GOP/segment); the encoder accepts no more pictures afterwards.
+  Status flush(std::vector<AccessUnit>* out);
+
+  // libx264 identification for logs, e.g. "libx264 (x264 core 164)".
+  static std::string version();
+
+ private:
+  struct Impl;
+  explicit H264Encoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Codes a whole closed GOP: exactly images.size() access units in presentation order, the first an
+// IDR. The convenience path used by the GIV encoder per segment and tier.
+Status encode_gop(const H264Options& options, const std::vector<const PlanarImage*>& images,
+                  std::vector<AccessUnit>* out);
+
+// Annex B helpers (also used by tests).
+// Calls fn(nal_type, begin, size) for every NAL unit (start code excluded) in `data`.
+template <typename Fn>
+void for_each_nal(const uint8_t* data, size_t size, Fn fn);
+bool annexb_has_idr(const uint8_t* data, size_t size);
+
+}  // namespace giv::enc
+
+// ---- inline implementation of the template ----
+namespace giv::enc {
+namespace annexb_detail {
+// Returns the offset just past the next start code (00 00 01 or 00 00 00 01) at or after `pos`,
+// or `size` if none; *sc_begin receives where that start code begins.
+inline size_t next_start(const uint8_t* d, size_t size, size_t pos, size_t* sc_begin) {
+  for (size_t i = pos; i + 2 < size; ++i) {
+    if (d[i] == 0 && d[i + 1] == 0 && d[i + 2] == 1) {
+      *sc_begin = (i > pos && d[i - 1] == 0) ? i - 1 : i;
+      return i + 3;
+    }
+  }
+  *sc_begin = size;
+  return size;
+}
+}  // namespace annexb_detail
+
+template <typename Fn>
+void for_each_nal(const uint8_t* data, size_t size, Fn fn) {
+  size_t sc;
+  size_t begin = annexb_detail::next_start(data, size, 0, &sc);
+  while (begin < size) {
+    size_t next_sc;
+    const size_t next = annexb_detail::next_start(data, size, begin, &next_sc);
+    size_t end = next_sc;
+    while (end > begin && data[end - 1] == 0) --end;  // trailing zero bytes belong to no NAL
+    if (end > begin) fn(data[begin] & 0x1F, data + begin, end - begin);
+    begin = next;
+  }
+}
+}  // namespace giv::enc
+
+#endif  // GIV_ENC_H264_ENCODER_HPP
