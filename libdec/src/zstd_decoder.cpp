@@ -254,13 +254,13 @@ bool Decoder::sequences(const uint8_t* src, size_t size, size_t* pos) {
   }
   const size_t rest = size_t(lend - lp);
   if (rest > size_t(oend - op)) return overflow(size_t(op - base), rest);
-  std::memcpy(op, lp, rest);
+  if (rest) std::memcpy(op, lp, rest);
   *pos = size_t(op + rest - base);
   return true;
 }
 
 bool Decoder::block(const uint8_t* src, size_t size, size_t* pos) {
-  if (lit.empty()) lit.resize(kMaxBlockSize + kSlack);
+  if (lit.size() < block_max + kSlack) lit.resize(block_max + kSlack);
   reserve_output(*pos + block_max);
   size_t used = 0;
   if (!literals(src, size, &used)) return false;
@@ -324,7 +324,8 @@ bool Decoder::frame(const uint8_t* src, size_t size, size_t* used) {
     } else {
       if (bsize > frame_cap - pos) return overflow(pos, bsize);
       reserve_output(pos + bsize);
-      if (type == 0)
+      if (bsize == 0) {  // out->data() may be null
+      } else if (type == 0)
         std::memcpy(out->data() + pos, src + p, bsize);
       else
         std::memset(out->data() + pos, src[p], bsize);
@@ -358,7 +359,7 @@ giv_status zstd_decompress(const uint8_t* src, size_t size, size_t max_output,
   try {
     out->clear();
     if (size == 0) return finish(GIV_ERR_TRUNCATED, "empty zstd input");
-    auto d = std::make_unique<zstd::Decoder>();
+    std::unique_ptr<zstd::Decoder> d(new zstd::Decoder);  // default-init: tables not zeroed
     d->max_output = max_output;
     d->out = out;
     for (size_t p = 0; p < size;) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -87,22 +88,65 @@ Bytes mixed(size_t n, uint32_t seed) {
   return b;
 }
 
-// Hand-made frame: single segment, raw blocks of up to 1000 bytes, optional dictionary id byte.
-Bytes raw_frame(const Bytes& content, int dict_flag = 0, uint32_t dict_id = 0) {
+// Hand-made frame header: fcs_flag 0..3 (3.1.1.1.1), window descriptor 0 (1 KiB) unless single.
+Bytes frame_header(uint64_t fcs, unsigned fcs_flag = 2, bool single = false, int dict_flag = 0,
+                   uint32_t dict_id = 0, bool checksum = false) {
   Bytes f = {0x28, 0xB5, 0x2F, 0xFD};
-  f.push_back(uint8_t(0x80 | dict_flag));  // FCS 4 bytes, window descriptor present
-  f.push_back(0x00);                       // 1 KiB window
+  f.push_back(uint8_t(fcs_flag << 6 | single << 5 | checksum << 2 | dict_flag));
+  if (!single) f.push_back(0x00);
   for (int i = 0; i < (dict_flag == 3 ? 4 : dict_flag); ++i) f.push_back(uint8_t(dict_id >> 8 * i));
-  for (int i = 0; i < 4; ++i) f.push_back(uint8_t(content.size() >> 8 * i));
+  const int fcs_bytes = fcs_flag == 0 ? single : 1 << fcs_flag;
+  if (fcs_bytes == 2) fcs -= 256;
+  for (int i = 0; i < fcs_bytes; ++i) f.push_back(uint8_t(fcs >> 8 * i));
+  return f;
+}
+void add_block(Bytes* f, unsigned type, size_t size, const Bytes& body, bool last) {
+  const uint32_t bh = uint32_t(size << 3 | type << 1 | last);
+  for (int i = 0; i < 3; ++i) f->push_back(uint8_t(bh >> 8 * i));
+  f->insert(f->end(), body.begin(), body.end());
+}
+// Raw blocks of up to 1000 bytes (the 1 KiB window bounds the block size).
+Bytes raw_frame(const Bytes& content, int dict_flag = 0, uint32_t dict_id = 0,
+                unsigned fcs_flag = 2) {
+  Bytes f = frame_header(content.size(), fcs_flag, false, dict_flag, dict_id);
   size_t p = 0;
   do {
     const size_t n = std::min<size_t>(1000, content.size() - p);
-    const uint32_t bh = uint32_t(n << 3) | (p + n == content.size() ? 1 : 0);
-    for (int i = 0; i < 3; ++i) f.push_back(uint8_t(bh >> 8 * i));
-    f.insert(f.end(), content.begin() + p, content.begin() + p + n);
+    add_block(&f, 0, n, Bytes(content.begin() + p, content.begin() + p + n), p + n == content.size());
     p += n;
   } while (p < content.size());
   return f;
+}
+
+TEST(ZstdDecoder, HeaderFieldSizesAndBlockKinds) {
+  Bytes out;
+  const Bytes content = text_like(900, 2);
+  for (unsigned fcs_flag = 0; fcs_flag < 4; ++fcs_flag) {
+    ASSERT_EQ(decode(raw_frame(content, 0, 0, fcs_flag), &out), GIV_OK) << fcs_flag;
+    EXPECT_EQ(out, content);
+  }
+  // Single segment, 8-byte content size, RLE block + compressed block with RLE literals and no
+  // sequences + compressed block with directly stored Huffman weights (symbols 0 and 1, 1 bit).
+  Bytes f = frame_header(20 + 9 + 8, 3, true);
+  add_block(&f, 1, 20, {0x5A}, false);
+  add_block(&f, 2, 3, {uint8_t(1 | 9 << 3), 0x77, 0x00}, false);
+  const uint32_t lh = 2 | 8 << 4 | 4 << 14;  // compressed, 1 stream, 8 literals in 4 bytes
+  add_block(&f, 2, 8,
+            {uint8_t(lh), uint8_t(lh >> 8), uint8_t(lh >> 16), 128, 0x10, 0b01101000, 0x01, 0},
+            true);
+  Bytes want(20, 0x5A);
+  want.insert(want.end(), 9, 0x77);
+  for (int b : {0, 1, 1, 0, 1, 0, 0, 0}) want.push_back(uint8_t(b));
+#ifdef GIV_HAVE_LIBZSTD
+  Bytes ref(100);
+  ASSERT_EQ(ZSTD_decompress(ref.data(), ref.size(), f.data(), f.size()), want.size());
+  ref.resize(want.size());
+  ASSERT_EQ(ref, want);  // the hand-made frame itself is valid
+#endif
+  ASSERT_EQ(decode(f, &out), GIV_OK);
+  EXPECT_EQ(out, want);
+  f[f.size() - 5] = 0x20;  // weight 2 alone: not a complete prefix code
+  EXPECT_EQ(decode(f, &out), GIV_ERR_CORRUPT);
 }
 
 TEST(ZstdDecoder, HandMadeFrames) {
@@ -255,8 +299,9 @@ TEST(ZstdDecoder, OutputLimit) {
 }
 
 TEST(ZstdDecoder, EveryTruncationFails) {
-  for (const Params& p : {Params{3, true}, Params{19, false, false}, Params{-1, false, true}}) {
-    const Bytes in = mixed(9000, 11);
+  for (const Params& p : {Params{3, true}, Params{19, false, false}, Params{-1, false, true},
+                          Params{7, true, false, 10}}) {
+    const Bytes in = mixed(p.window_log ? 40000 : 9000, 11);  // many 1 KiB blocks in the last
     const Bytes z = compress(in, p);
     Bytes out;
     for (size_t n = 0; n < z.size(); ++n) {
