@@ -108,6 +108,7 @@ class Reconstructor {
   std::vector<PosOp> pos_ops_;
   std::vector<UncertainClass> uncertain_;
   std::vector<uint32_t> class_members_;
+  uint32_t classes_ = 0;           // weld classes (= vertices when all are referenced)
   uint32_t simple_triangles_ = 0;  // triangles emitted by the singleton runs
   size_t scratch_bytes_ = 0;       // run() scratch carved from out->positions
 };

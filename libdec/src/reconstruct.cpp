@@ -1,0 +1,638 @@
+// Mesh reconstruction (spec/reconstruction.md).
+//
+// prepare() classifies every sample: interior samples and unmated boundary samples are singleton
+// classes; mated boundary samples and repeated cut nodes form welded classes. A quad whose four
+// corners are singletons ("simple") can never yield a degenerate or duplicated triangle, so its
+// two triangles go straight to the output with affine indices. Only the quads that touch a welded
+// class ("seam quads", a ring of about 4N) need the clean-up of rule 6; their four possible
+// triangles and the groups of possible duplicates are precomputed here, so run() only evaluates
+// the diagonals and counts orientations. A class can lose all its triangles only if none of its
+// samples is a corner of a simple quad ("uncertain" classes); run() tracks just those.
+#include "reconstruct.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace giv::dec {
+namespace {
+
+giv_status fail(std::string* message, giv_status status, const char* text) {
+  if (message) *message = text;
+  return status;
+}
+
+// Grid sample -> perimeter coordinate (inverse of fmt::perimeter_to_grid) for a boundary sample.
+uint32_t grid_to_perimeter(uint32_t x, uint32_t y, uint32_t l) {
+  if (y == 0) return x;
+  if (x == l) return l + y;
+  if (y == l) return 3 * l - x;
+  return 4 * l - y;
+}
+
+inline uint32_t load_u32(const uint8_t* p) {
+  uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+inline void store_u32(uint8_t* p, uint32_t v) { std::memcpy(p, &v, 4); }
+
+// Weld classes of one tier: per-perimeter-sample class data plus O(1) lookups for any sample.
+class WeldMap {
+ public:
+  giv_status build(const fmt::Layout& layout, const fmt::TierLayout& tier, std::string* message);
+
+  uint32_t raster(uint32_t x, uint32_t y) const { return y * n_ + x; }
+  bool boundary(uint32_t x, uint32_t y) const { return x == 0 || y == 0 || x == l_ || y == l_; }
+  uint32_t key_of(uint32_t x, uint32_t y) const { return key_[grid_to_perimeter(x, y, l_)]; }
+  // Lowest raster index of the class of (x, y).
+  uint32_t rep(uint32_t x, uint32_t y) const {
+    return boundary(x, y) ? key_rep_[key_of(x, y)] : raster(x, y);
+  }
+  uint32_t class_size(uint32_t x, uint32_t y) const {
+    return boundary(x, y) ? key_count_[key_of(x, y)] : 1;
+  }
+  bool singleton(uint32_t x, uint32_t y) const { return class_size(x, y) == 1; }
+  bool is_rep(uint32_t x, uint32_t y) const { return rep(x, y) == raster(x, y); }
+  bool simple_quad(uint32_t x, uint32_t y) const {
+    return singleton(x, y) && singleton(x + 1, y) && singleton(x + 1, y + 1) &&
+           singleton(x, y + 1);
+  }
+  // Members of the class with this key, as x | y << 16.
+  void members(uint32_t key, const uint32_t** first, uint32_t* count) const {
+    *first = members_.data() + member_start_[key];
+    *count = member_start_[key + 1] - member_start_[key];
+  }
+
+  uint32_t n_ = 0, l_ = 0;
+
+ private:
+  std::vector<uint32_t> key_;        // per perimeter coordinate
+  std::vector<uint32_t> key_rep_;    // per key: lowest raster index
+  std::vector<uint32_t> key_count_;  // per key: number of distinct samples
+  std::vector<uint32_t> member_start_, members_;
+};
+
+giv_status WeldMap::build(const fmt::Layout& layout, const fmt::TierLayout& tier,
+                          std::string* message) {
+  n_ = tier.grid_size;
+  l_ = n_ - 1;
+  const uint32_t perimeter = 4 * l_;
+  const auto& segs = tier.segments;
+  if (segs.empty()) return fail(message, GIV_ERR_CORRUPT, "layout tier has no segments");
+  if (segs.size() > perimeter) return fail(message, GIV_ERR_CORRUPT, "too many layout segments");
+
+  // Tiling, path and node bounds, mates, node continuity (format.h LAYT validity).
+  std::vector<uint32_t> first_use(layout.paths.size(), UINT32_MAX);
+  std::vector<uint8_t> uses(layout.paths.size(), 0);
+  uint64_t expect = 0;
+  for (size_t k = 0; k < segs.size(); ++k) {
+    const fmt::LayoutSegment& sg = segs[k];
+    if (sg.start != expect || sg.length == 0 || uint64_t(sg.start) + sg.length > perimeter)
+      return fail(message, GIV_ERR_CORRUPT, "layout segments do not tile the perimeter");
+    expect = uint64_t(sg.start) + sg.length;
+    if (sg.path >= layout.paths.size())
+      return fail(message, GIV_ERR_CORRUPT, "layout segment names a missing path");
+    const fmt::LayoutPath& p = layout.paths[sg.path];
+    if (p.start_node >= layout.node_count || p.end_node >= layout.node_count)
+      return fail(message, GIV_ERR_CORRUPT, "layout path names a missing node");
+    if (uses[sg.path] == 2) return fail(message, GIV_ERR_CORRUPT, "layout path used 3 times");
+    if (uses[sg.path] == 1) {
+      const fmt::LayoutSegment& mate = segs[first_use[sg.path]];
+      if (mate.length != sg.length || mate.reversed == sg.reversed)
+        return fail(message, GIV_ERR_CORRUPT, "layout mates differ in length or direction");
+    } else {
+      first_use[sg.path] = uint32_t(k);
+    }
+    ++uses[sg.path];
+  }
+  if (expect != perimeter)
+    return fail(message, GIV_ERR_CORRUPT, "layout segments do not tile the perimeter");
+  for (size_t k = 0; k < segs.size(); ++k) {
+    const fmt::LayoutSegment& a = segs[k];
+    const fmt::LayoutSegment& b = segs[(k + 1) % segs.size()];
+    const fmt::LayoutPath& pa = layout.paths[a.path];
+    const fmt::LayoutPath& pb = layout.paths[b.path];
+    const uint16_t a_end = a.reversed ? pa.start_node : pa.end_node;
+    const uint16_t b_start = b.reversed ? pb.end_node : pb.start_node;
+    if (a_end != b_start)
+      return fail(message, GIV_ERR_CORRUPT, "layout segment does not end where the next starts");
+  }
+
+  // Key space: nodes, then the inner positions 1..n-1 of every used path.
+  std::vector<uint32_t> path_offset(layout.paths.size(), 0);
+  uint32_t keys = layout.node_count;
+  for (size_t p = 0; p < layout.paths.size(); ++p) {
+    if (!uses[p]) continue;
+    path_offset[p] = keys;
+    keys += segs[first_use[p]].length - 1;
+  }
+  key_.assign(perimeter, UINT32_MAX);
+  for (const fmt::LayoutSegment& sg : segs) {
+    const fmt::LayoutPath& p = layout.paths[sg.path];
+    for (uint32_t j = 0; j <= sg.length; ++j) {
+      const uint32_t s = (sg.start + j) % perimeter;
+      const uint32_t c = sg.reversed ? sg.length - j : j;
+      const uint32_t key = c == 0 ? p.start_node
+                           : c == sg.length ? p.end_node
+                                            : path_offset[sg.path] + c - 1;
+      if (key_[s] != UINT32_MAX && key_[s] != key)
+        return fail(message, GIV_ERR_INTERNAL, "weld key conflict");  // excluded by the checks
+      key_[s] = key;
+    }
+  }
+  key_rep_.assign(keys, UINT32_MAX);
+  key_count_.assign(keys, 0);
+  member_start_.assign(size_t(keys) + 1, 0);
+  for (uint32_t s = 0; s < perimeter; ++s) {
+    uint32_t x, y;
+    fmt::perimeter_to_grid(s, n_, &x, &y);
+    const uint32_t k = key_[s];
+    key_rep_[k] = std::min(key_rep_[k], raster(x, y));
+    ++key_count_[k];
+    ++member_start_[k + 1];
+  }
+  for (uint32_t k = 0; k < keys; ++k) member_start_[k + 1] += member_start_[k];
+  members_.assign(perimeter, 0);
+  std::vector<uint32_t> fill(member_start_.begin(), member_start_.end() - 1);
+  for (uint32_t s = 0; s < perimeter; ++s) {
+    uint32_t x, y;
+    fmt::perimeter_to_grid(s, n_, &x, &y);
+    members_[fill[key_[s]]++] = x | y << 16;
+  }
+  return GIV_OK;
+}
+
+// Output index of every representative when all classes are referenced, in O(1) per query.
+class VertexNumbering {
+ public:
+  void build(const WeldMap& w) {
+    const uint32_t n = w.n_, l = w.l_;
+    row_base_.assign(size_t(n) + 1, 0);
+    first_prefix_.assign(size_t(n) + 1, 0);
+    last_prefix_.assign(size_t(n) + 1, 0);
+    for (uint32_t x = 0; x < n; ++x) {
+      first_prefix_[x + 1] = first_prefix_[x] + w.is_rep(x, 0);
+      last_prefix_[x + 1] = last_prefix_[x] + w.is_rep(x, l);
+    }
+    left_rep_.assign(n, 0);
+    right_rep_.assign(n, 0);
+    for (uint32_t y = 0; y < n; ++y) {
+      uint32_t count;
+      if (y == 0) {
+        count = first_prefix_[n];
+      } else if (y == l) {
+        count = last_prefix_[n];
+      } else {
+        left_rep_[y] = w.is_rep(0, y);
+        right_rep_[y] = w.is_rep(l, y);
+        count = left_rep_[y] + (n - 2) + right_rep_[y];
+      }
+      row_base_[y + 1] = row_base_[y] + count;
+    }
+    l_ = l;
+  }
+  uint32_t total() const { return row_base_.back(); }
+  // Valid for a representative (x, y).
+  uint32_t index(uint32_t x, uint32_t y) const {
+    if (y == 0) return row_base_[0] + first_prefix_[x];
+    if (y == l_) return row_base_[y] + last_prefix_[x];
+    return row_base_[y] + (x == 0 ? 0 : left_rep_[y] + (x - 1));
+  }
+
+ private:
+  uint32_t l_ = 0;
+  std::vector<uint32_t> row_base_, first_prefix_, last_prefix_;
+  std::vector<uint8_t> left_rep_, right_rep_;
+};
+
+}  // namespace
+
+giv_status Reconstructor::prepare(const fmt::Layout& layout, size_t tier_index,
+                                  const fmt::TierInfo& tier, std::string* message) {
+  *this = Reconstructor();
+  if (tier_index >= layout.tiers.size())
+    return fail(message, GIV_ERR_INVALID_ARG, "tier index out of range for the layout");
+  const fmt::TierLayout& tl = layout.tiers[tier_index];
+  const uint32_t n = tl.grid_size;
+  if (n != tier.grid_size)
+    return fail(message, GIV_ERR_CORRUPT, "layout grid size differs from the sequence header");
+  if (n < fmt::kMinGridSize || n > fmt::kMaxGridSize)
+    return fail(message, GIV_ERR_CORRUPT, "grid size out of range");
+  if (tier.bit_depth != 8 && tier.bit_depth != 10)
+    return fail(message, GIV_ERR_CORRUPT, "bit depth must be 8 or 10");
+
+  WeldMap w;
+  if (giv_status st = w.build(layout, tl, message); st != GIV_OK) return st;
+  VertexNumbering num;
+  num.build(w);
+  const uint32_t l = n - 1;
+
+  // Columns of row y that need individual treatment (samples within one of the border); the others
+  // are interior singletons whose quads are all simple.
+  auto special = [&](uint32_t y, std::vector<uint32_t>* cols) {
+    cols->clear();
+    if (y <= 1 || y + 1 >= l) {
+      for (uint32_t x = 0; x < n; ++x) cols->push_back(x);
+    } else {
+      for (uint32_t x : {0u, 1u, l - 1, l})
+        if (cols->empty() || cols->back() < x) cols->push_back(x);
+    }
+  };
+  auto guaranteed = [&](uint32_t x, uint32_t y) {  // corner of a simple quad
+    for (uint32_t qy = y ? y - 1 : 0; qy <= std::min(y, l - 1); ++qy)
+      for (uint32_t qx = x ? x - 1 : 0; qx <= std::min(x, l - 1); ++qx)
+        if (w.simple_quad(qx, qy)) return true;
+    return false;
+  };
+
+  // Uncertain classes and the position program, both in raster order of representatives.
+  std::vector<uint32_t> cols;
+  auto add_span = [&](uint32_t x, uint32_t y, uint32_t count) {
+    if (!pos_ops_.empty()) {
+      PosOp& last = pos_ops_.back();
+      if (last.count && last.y == y && last.x + last.count == x) {
+        last.count += count;
+        return;
+      }
+    }
+    pos_ops_.push_back({x, y, count});
+  };
+  for (uint32_t y = 0; y < n; ++y) {
+    special(y, &cols);
+    uint32_t next = 0;  // first column not yet handled
+    for (uint32_t x : cols) {
+      if (x > next) add_span(next, y, x - next);
+      next = x + 1;
+      if (!w.is_rep(x, y)) continue;
+      if (w.singleton(x, y) && guaranteed(x, y)) {
+        add_span(x, y, 1);
+        continue;
+      }
+      UncertainClass uc;
+      uc.rep = w.raster(x, y);
+      uc.first = uint32_t(class_members_.size());
+      if (w.boundary(x, y)) {
+        const uint32_t* m;
+        w.members(w.key_of(x, y), &m, &uc.count);
+        class_members_.insert(class_members_.end(), m, m + uc.count);
+      } else {
+        uc.count = 1;
+        class_members_.push_back(x | y << 16);
+      }
+      pos_ops_.push_back({uint32_t(uncertain_.size()), y, 0});
+      uncertain_.push_back(uc);
+    }
+    if (n > next) add_span(next, y, n - next);
+  }
+  std::vector<uint32_t> unc_reps(uncertain_.size());
+  for (size_t u = 0; u < uncertain_.size(); ++u) unc_reps[u] = uncertain_[u].rep;
+  auto rank = [&](uint32_t r) {
+    return uint32_t(std::lower_bound(unc_reps.begin(), unc_reps.end(), r) - unc_reps.begin());
+  };
+  auto unc_id = [&](uint32_t r) -> uint16_t {
+    const uint32_t k = rank(r);
+    return k < unc_reps.size() && unc_reps[k] == r ? uint16_t(k + 1) : 0;
+  };
+
+  // Seam quads and emission program, raster order of quads.
+  for (uint32_t y = 0; y < l; ++y) {
+    cols.clear();
+    if (y == 0 || y + 1 == l) {
+      for (uint32_t x = 0; x < l; ++x) cols.push_back(x);
+    } else {
+      cols.push_back(0);
+      if (l > 1) cols.push_back(l - 1);
+    }
+    uint32_t next = 0;
+    auto add_run = [&](uint32_t x0, uint32_t count) {
+      if (!count) return;
+      if (!emit_ops_.empty()) {
+        EmitOp& last = emit_ops_.back();
+        if (last.count && last.y == y && last.x0 + last.count == x0) {
+          last.count += count;
+          simple_triangles_ += 2 * count;
+          return;
+        }
+      }
+      emit_ops_.push_back({y, x0, count, num.index(x0, y), num.index(x0, y + 1),
+                           rank(w.raster(x0, y)), rank(w.raster(x0, y + 1))});
+      simple_triangles_ += 2 * count;
+    };
+    for (uint32_t x : cols) {
+      if (x > next) add_run(next, x - next);
+      next = x + 1;
+      if (w.simple_quad(x, y)) {
+        add_run(x, 1);
+        continue;
+      }
+      emit_ops_.push_back({y, uint32_t(seam_quads_.size()), 0, 0, 0, 0, 0});
+      seam_quads_.push_back({x, y});
+    }
+    if (l > next) add_run(next, l - next);
+  }
+
+  // The four possible triangles of every seam quad, and groups of possible duplicates.
+  struct Entry {
+    uint32_t sorted[3];
+    uint32_t tri;
+  };
+  std::vector<Entry> entries;
+  seam_tris_.resize(seam_quads_.size() * 4);
+  for (size_t k = 0; k < seam_quads_.size(); ++k) {
+    const uint32_t x = seam_quads_[k].x, y = seam_quads_[k].y;
+    const uint32_t px[4] = {x, x + 1, x + 1, x}, py[4] = {y, y, y + 1, y + 1};  // a, b, c, d
+    static constexpr uint8_t kCorners[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 1, 3}, {1, 2, 3}};
+    for (int i = 0; i < 4; ++i) {
+      SeamTri& t = seam_tris_[4 * k + i];
+      uint32_t reps[3];
+      for (int v = 0; v < 3; ++v) {
+        const uint32_t cx = px[kCorners[i][v]], cy = py[kCorners[i][v]];
+        reps[v] = w.rep(cx, cy);
+        t.vtx[v] = num.index(reps[v] % n, reps[v] / n);
+        t.rank[v] = rank(reps[v]);
+        t.unc[v] = unc_id(reps[v]);
+      }
+      if (reps[0] == reps[1] || reps[1] == reps[2] || reps[0] == reps[2]) {
+        t.kind = kDegenerate;
+        t.positive = 0;
+        continue;
+      }
+      t.kind = kUnique;
+      // Positive: a cyclic rotation of the ascending triple.
+      const int m = reps[0] < reps[1] ? (reps[0] < reps[2] ? 0 : 2) : (reps[1] < reps[2] ? 1 : 2);
+      t.positive = reps[(m + 1) % 3] < reps[(m + 2) % 3];
+      Entry e;
+      std::copy(reps, reps + 3, e.sorted);
+      std::sort(e.sorted, e.sorted + 3);
+      e.tri = uint32_t(4 * k + i);
+      entries.push_back(e);
+    }
+  }
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return std::lexicographical_compare(a.sorted, a.sorted + 3, b.sorted, b.sorted + 3) ||
+           (std::equal(a.sorted, a.sorted + 3, b.sorted) && a.tri < b.tri);
+  });
+  for (size_t i = 0; i < entries.size();) {
+    size_t j = i + 1;
+    while (j < entries.size() && std::equal(entries[i].sorted, entries[i].sorted + 3,
+                                            entries[j].sorted))
+      ++j;
+    if (j - i > 1) {
+      groups_.push_back({uint32_t(group_members_.size()), uint32_t(j - i)});
+      for (size_t e = i; e < j; ++e) {
+        group_members_.push_back(entries[e].tri);
+        seam_tris_[entries[e].tri].kind = kShared;
+      }
+    }
+    i = j;
+  }
+
+  // run() scratch inside out->positions: prefix u32[U + 1] | diag u8[Q] | keep u8[4Q] | ref u8[U].
+  scratch_bytes_ = 4 * (uncertain_.size() + 1) + 5 * seam_quads_.size() + uncertain_.size();
+  if (scratch_bytes_ > size_t(12) * max_vertices(n) || uncertain_.size() >= 0xFFFF)
+    return fail(message, GIV_ERR_INTERNAL, "reconstruction scratch does not fit");
+  classes_ = num.total();
+  n_ = n;
+  bit_depth_ = tier.bit_depth;
+  layout_id_ = layout.id;
+  return GIV_OK;
+}
+
+namespace {
+
+template <typename T>
+inline const T* row_ptr(const Picture& p, int c, uint32_t y) {
+  return reinterpret_cast<const T*>(static_cast<const uint8_t*>(p.planes[c]) +
+                                    size_t(y) * p.stride_bytes[c]);
+}
+
+// 1 when the b-d diagonal is used (D_ac > D_bd). Samples are < 1024, so int32 is exact.
+template <typename T>
+inline uint32_t choose_bd(const T* const top[3], const T* const bot[3], uint32_t x) {
+  int32_t dac = 0, dbd = 0;
+  for (int c = 0; c < 3; ++c) {
+    const int32_t e1 = int32_t(top[c][x]) - int32_t(bot[c][x + 1]);
+    const int32_t e2 = int32_t(top[c][x + 1]) - int32_t(bot[c][x]);
+    dac += e1 * e1;
+    dbd += e2 * e2;
+  }
+  return dac > dbd;
+}
+
+// Two triangles per quad of a run of simple quads; indices are affine along the run.
+template <typename T>
+inline uint32_t* emit_run(const T* const top[3], const T* const bot[3], uint32_t x0,
+                          uint32_t count, uint32_t ia, uint32_t id, uint32_t* w) {
+  for (uint32_t i = 0; i < count; ++i, ++ia, ++id, w += 6) {
+    const uint32_t bd = choose_bd<T>(top, bot, x0 + i);
+    w[0] = ia;
+    w[1] = ia + 1;
+    w[2] = bd ? id : id + 1;
+    w[3] = bd ? ia + 1 : ia;
+    w[4] = id + 1;
+    w[5] = id;
+  }
+  return w;
+}
+
+void compute_normals(const float* pos, uint32_t vertices, const uint32_t* idx, uint32_t triangles,
+                     float* nrm) {
+  std::fill(nrm, nrm + size_t(3) * vertices, 0.0f);
+  for (uint32_t t = 0; t < triangles; ++t, idx += 3) {
+    const float* p0 = pos + size_t(3) * idx[0];
+    const float* p1 = pos + size_t(3) * idx[1];
+    const float* p2 = pos + size_t(3) * idx[2];
+    const float e1x = p1[0] - p0[0], e1y = p1[1] - p0[1], e1z = p1[2] - p0[2];
+    const float e2x = p2[0] - p0[0], e2y = p2[1] - p0[1], e2z = p2[2] - p0[2];
+    const float cx = e1y * e2z - e1z * e2y;
+    const float cy = e1z * e2x - e1x * e2z;
+    const float cz = e1x * e2y - e1y * e2x;
+    for (int v = 0; v < 3; ++v) {
+      float* o = nrm + size_t(3) * idx[v];
+      o[0] += cx;
+      o[1] += cy;
+      o[2] += cz;
+    }
+  }
+  for (uint32_t v = 0; v < vertices; ++v, nrm += 3) {
+    const float len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+    if (len == 0.0f) {
+      nrm[0] = 0.0f;
+      nrm[1] = 0.0f;
+      nrm[2] = 1.0f;
+    } else {
+      nrm[0] /= len;
+      nrm[1] /= len;
+      nrm[2] /= len;
+    }
+  }
+}
+
+}  // namespace
+
+giv_status Reconstructor::run(const Picture& picture, const fmt::FrameRecord& record, MeshOut* out,
+                              std::string* message) const {
+  if (!out) return fail(message, GIV_ERR_INVALID_ARG, "null mesh output");
+  out->vertex_count = 0;
+  out->triangle_count = 0;
+  if (!prepared()) return fail(message, GIV_ERR_INVALID_ARG, "reconstructor not prepared");
+  if (!out->positions || !out->indices)
+    return fail(message, GIV_ERR_INVALID_ARG, "null mesh output buffer");
+  if (out->vertex_capacity < max_vertices(n_) || out->triangle_capacity < max_triangles(n_))
+    return fail(message, GIV_ERR_INVALID_ARG, "mesh output capacity below max_vertices/triangles");
+  if (picture.width != n_ || picture.height != n_)
+    return fail(message, GIV_ERR_INVALID_ARG, "picture size differs from the grid size");
+  if (picture.bit_depth != bit_depth_)
+    return fail(message, GIV_ERR_INVALID_ARG, "picture bit depth differs from the tier");
+  const size_t bytes = bit_depth_ > 8 ? 2 : 1;
+  for (int c = 0; c < 3; ++c) {
+    if (!picture.planes[c] || picture.stride_bytes[c] < n_ * bytes)
+      return fail(message, GIV_ERR_INVALID_ARG, "picture plane missing or stride too small");
+    if (bytes == 2 && ((reinterpret_cast<uintptr_t>(picture.planes[c]) | picture.stride_bytes[c]) & 1))
+      return fail(message, GIV_ERR_INVALID_ARG, "10-bit picture plane not 2-byte aligned");
+  }
+  if (record.layout_id != layout_id_)
+    return fail(message, GIV_ERR_INVALID_ARG, "frame record names another layout");
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(record.origin[c]))
+      return fail(message, GIV_ERR_CORRUPT, "frame origin not finite");
+  if (!std::isfinite(record.extent) || !(record.extent > 0.0f))
+    return fail(message, GIV_ERR_CORRUPT, "frame extent not finite and positive");
+  if (bytes == 2) {
+    for (int c = 0; c < 3; ++c) {
+      uint32_t any = 0;
+      for (uint32_t y = 0; y < n_; ++y) {
+        const uint16_t* r = row_ptr<uint16_t>(picture, c, y);
+        for (uint32_t x = 0; x < n_; ++x) any |= r[x];
+      }
+      if (any >> 10) return fail(message, GIV_ERR_CORRUPT, "10-bit sample above 1023");
+    }
+    return run_typed<uint16_t>(picture, record, out, message);
+  }
+  return run_typed<uint8_t>(picture, record, out, message);
+}
+
+template <typename T>
+giv_status Reconstructor::run_typed(const Picture& picture, const fmt::FrameRecord& record,
+                                    MeshOut* out, std::string* message) const {
+  const size_t q = seam_quads_.size(), u_count = uncertain_.size();
+  uint8_t* const prefix = reinterpret_cast<uint8_t*>(out->positions);
+  uint8_t* const diag = prefix + 4 * (u_count + 1);
+  uint8_t* const keep = diag + q;
+  uint8_t* const ref = keep + 4 * q;
+
+  // 1. Seam quads: diagonals, then rule 6 over the precomputed duplicate groups.
+  for (size_t k = 0; k < q; ++k) {
+    const uint32_t x = seam_quads_[k].x, y = seam_quads_[k].y;
+    const T* top[3] = {row_ptr<T>(picture, 0, y), row_ptr<T>(picture, 1, y),
+                       row_ptr<T>(picture, 2, y)};
+    const T* bot[3] = {row_ptr<T>(picture, 0, y + 1), row_ptr<T>(picture, 1, y + 1),
+                       row_ptr<T>(picture, 2, y + 1)};
+    diag[k] = uint8_t(choose_bd<T>(top, bot, x));
+  }
+  std::memset(keep, 0, 4 * q);
+  std::memset(ref, 0, u_count);
+  auto generated = [&](uint32_t t) { return diag[t >> 2] == ((t & 2) >> 1); };
+  for (size_t k = 0; k < q; ++k) {
+    const size_t t = 4 * k + 2 * diag[k];
+    keep[t] = seam_tris_[t].kind == kUnique;
+    keep[t + 1] = seam_tris_[t + 1].kind == kUnique;
+  }
+  for (const SharedGroup& g : groups_) {
+    uint32_t plus = 0, minus = 0, first_plus = UINT32_MAX, first_minus = UINT32_MAX;
+    for (uint32_t i = 0; i < g.count; ++i) {
+      const uint32_t t = group_members_[g.first + i];
+      if (!generated(t)) continue;
+      if (seam_tris_[t].positive) {
+        if (!plus++) first_plus = t;
+      } else {
+        if (!minus++) first_minus = t;
+      }
+    }
+    if (plus != minus) keep[plus > minus ? first_plus : first_minus] = 1;
+  }
+  uint32_t kept = 0;
+  for (size_t t = 0; t < 4 * q; ++t) {
+    if (!keep[t]) continue;
+    ++kept;
+    for (int v = 0; v < 3; ++v)
+      if (seam_tris_[t].unc[v]) ref[seam_tris_[t].unc[v] - 1] = 1;
+  }
+  const uint32_t triangles = simple_triangles_ + kept;
+  // Unreferenced uncertain classes: prefix counts for renumbering, and their ids, kept in the
+  // unused tail of out->indices (each one lost >= 1 of at most 3 dropped-triangle slots).
+  uint32_t* const unref_list = out->indices + size_t(3) * triangles;
+  uint32_t unref = 0;
+  for (size_t u = 0; u < u_count; ++u) {
+    store_u32(prefix + 4 * u, unref);
+    if (!ref[u]) unref_list[unref++] = uint32_t(u);
+  }
+  store_u32(prefix + 4 * u_count, unref);
+  const bool renumber = unref != 0;
+  auto shift = [&](uint32_t rank) { return renumber ? load_u32(prefix + 4 * size_t(rank)) : 0u; };
+
+  // 2. Triangles in generation order.
+  uint32_t* w = out->indices;
+  for (const EmitOp& op : emit_ops_) {
+    if (op.count == 0) {
+      const size_t t0 = 4 * size_t(op.x0) + 2 * diag[op.x0];
+      for (size_t t = t0; t < t0 + 2; ++t) {
+        if (!keep[t]) continue;
+        const SeamTri& st = seam_tris_[t];
+        for (int v = 0; v < 3; ++v) *w++ = st.vtx[v] - shift(st.rank[v]);
+      }
+      continue;
+    }
+    const T* top[3] = {row_ptr<T>(picture, 0, op.y), row_ptr<T>(picture, 1, op.y),
+                       row_ptr<T>(picture, 2, op.y)};
+    const T* bot[3] = {row_ptr<T>(picture, 0, op.y + 1), row_ptr<T>(picture, 1, op.y + 1),
+                       row_ptr<T>(picture, 2, op.y + 1)};
+    w = emit_run<T>(top, bot, op.x0, op.count, op.top - shift(op.top_rank),
+                    op.bottom - shift(op.bottom_rank), w);
+  }
+  if (w != out->indices + size_t(3) * triangles)
+    return fail(message, GIV_ERR_INTERNAL, "triangle count mismatch");
+
+  // 3. Positions (overwrites the scratch above), raster order of representatives.
+  const float step = record.extent / float((1u << bit_depth_) - 1);
+  float* pos = out->positions;
+  uint32_t next_unref = 0;
+  for (const PosOp& op : pos_ops_) {
+    if (op.count) {
+      const T* r[3] = {row_ptr<T>(picture, 0, op.y) + op.x, row_ptr<T>(picture, 1, op.y) + op.x,
+                       row_ptr<T>(picture, 2, op.y) + op.x};
+      for (uint32_t i = 0; i < op.count; ++i, pos += 3) {
+        pos[0] = record.origin[0] + float(r[0][i]) * step;
+        pos[1] = record.origin[1] + float(r[1][i]) * step;
+        pos[2] = record.origin[2] + float(r[2][i]) * step;
+      }
+      continue;
+    }
+    if (next_unref < unref && unref_list[next_unref] == op.x) {
+      ++next_unref;
+      continue;
+    }
+    const UncertainClass& uc = uncertain_[op.x];
+    uint64_t sum[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < uc.count; ++i) {
+      const uint32_t m = class_members_[uc.first + i];
+      const uint32_t x = m & 0xFFFF, y = m >> 16;
+      for (int c = 0; c < 3; ++c) sum[c] += row_ptr<T>(picture, c, y)[x];
+    }
+    for (int c = 0; c < 3; ++c)
+      pos[c] = record.origin[c] + float(sum[c]) / float(uc.count) * step;
+    pos += 3;
+  }
+  const uint32_t vertices = uint32_t((pos - out->positions) / 3);
+  if (vertices != classes_ - unref)
+    return fail(message, GIV_ERR_INTERNAL, "vertex count mismatch");
+
+  if (out->normals) compute_normals(out->positions, vertices, out->indices, triangles, out->normals);
+  out->vertex_count = vertices;
+  out->triangle_count = triangles;
+  return GIV_OK;
+}
+
+}  // namespace giv::dec
