@@ -26,11 +26,15 @@ uint64_t xxh64(const uint8_t* p, size_t n, uint64_t seed) {
   const uint8_t* const end = p + n;
   uint64_t h;
   if (n >= 32) {
-    uint64_t v[4] = {seed + kP1 + kP2, seed + kP2, seed, seed - kP1};
-    for (; end - p >= 32; p += 32)
-      for (int i = 0; i < 4; ++i) v[i] = xround(v[i], load64(p + 8 * i));
-    h = rotl(v[0], 1) + rotl(v[1], 7) + rotl(v[2], 12) + rotl(v[3], 18);
-    for (int i = 0; i < 4; ++i) h = xmerge(h, v[i]);
+    uint64_t v0 = seed + kP1 + kP2, v1 = seed + kP2, v2 = seed, v3 = seed - kP1;
+    for (; end - p >= 32; p += 32) {
+      v0 = xround(v0, load64(p));
+      v1 = xround(v1, load64(p + 8));
+      v2 = xround(v2, load64(p + 16));
+      v3 = xround(v3, load64(p + 24));
+    }
+    h = rotl(v0, 1) + rotl(v1, 7) + rotl(v2, 12) + rotl(v3, 18);
+    h = xmerge(xmerge(xmerge(xmerge(h, v0), v1), v2), v3);
   } else {
     h = seed + kP5;
   }
@@ -177,25 +181,27 @@ bool Decoder::sequences(const uint8_t* src, size_t size, size_t* pos) {
     const SeqEntry* const tll = seq[kLiteralLength].e;
     const SeqEntry* const tof = seq[kOffset].e;
     const SeqEntry* const tml = seq[kMatchLength].e;
-    br.reload();
-    uint32_t sll = br.read(seq[kLiteralLength].log);
-    uint32_t sof = br.read(seq[kOffset].log);
-    uint32_t sml = br.read(seq[kMatchLength].log);
+    BitReader::State bs = br.state();  // a local: output stores cannot alias it
+    auto read = [&bs](unsigned n) { return BitReader::read(bs, n); };
+    br.reload(bs);
+    uint32_t sll = read(seq[kLiteralLength].log);
+    uint32_t sof = read(seq[kOffset].log);
+    uint32_t sml = read(seq[kMatchLength].log);
     const size_t frame_window = size_t(window);
     uint32_t r0 = rep[0], r1 = rep[1], r2 = rep[2];
     for (size_t i = 0; i < nseq; ++i) {
       const SeqEntry& ell = tll[sll];
       const SeqEntry& eof = tof[sof];
       const SeqEntry& eml = tml[sml];
-      br.reload();
-      const uint32_t ofv = eof.value + br.read(eof.extra);  // <= 2^32 - 1
-      const size_t ml = eml.value + br.read(eml.extra);
-      br.reload();
-      const size_t ll = ell.value + br.read(ell.extra);
+      br.reload(bs);
+      const uint32_t ofv = eof.value + read(eof.extra);  // <= 2^32 - 1
+      const size_t ml = eml.value + read(eml.extra);
+      br.reload(bs);
+      const size_t ll = ell.value + read(ell.extra);
       if (i + 1 < nseq) {  // the last sequence does not update the states
-        sll = ell.base + br.read(ell.nb);
-        sml = eml.base + br.read(eml.nb);
-        sof = eof.base + br.read(eof.nb);
+        sll = ell.base + read(ell.nb);
+        sml = eml.base + read(eml.nb);
+        sof = eof.base + read(eof.nb);
       }
       // 3.1.1.5 Repeat offsets.
       uint32_t off;
@@ -219,8 +225,9 @@ bool Decoder::sequences(const uint8_t* src, size_t size, size_t* pos) {
       // Execution: ll literals, then a match of ml bytes at distance off.
       if (ll > size_t(lend - lp)) return err.corrupt("sequence uses more literals than decoded");
       if (ll + ml > size_t(oend - op)) return overflow(size_t(op - base), ll + ml);
-      if (ll <= 16 && bufend - op >= 16) {
+      if (ll <= 32 && bufend - op >= 32) {
         std::memcpy(op, lp, 16);  // lit has kSlack bytes of padding
+        std::memcpy(op + 16, lp + 16, 16);
       } else {
         std::memcpy(op, lp, ll);
       }
@@ -229,9 +236,12 @@ bool Decoder::sequences(const uint8_t* src, size_t size, size_t* pos) {
       if (off > size_t(op - fstart) || off > frame_window)
         return err.corrupt("match offset beyond the window");
       const uint8_t* m = op - off;
-      if (off >= 16 && size_t(bufend - op) >= ml + 16) {  // 16-byte chunks, may over-copy
-        uint8_t* const e = op + ml;
-        for (uint8_t* d = op; d < e; d += 16, m += 16) std::memcpy(d, m, 16);
+      if (off >= 16 && (ml <= 256 || off < ml) && size_t(bufend - op) >= ml + 32) {
+        uint8_t* const e = op + ml;  // 32 bytes a round, may over-copy; each memcpy is disjoint
+        for (uint8_t* d = op; d < e; d += 32, m += 32) {
+          std::memcpy(d, m, 16);
+          std::memcpy(d + 16, m + 16, 16);
+        }
         op = e;
       } else if (off >= ml) {
         std::memcpy(op, m, ml);
@@ -245,6 +255,7 @@ bool Decoder::sequences(const uint8_t* src, size_t size, size_t* pos) {
         }
       }
     }
+    br.state() = bs;
     if (br.remaining() != 0) return err.corrupt("sequence bitstream not fully consumed");
     rep[0] = r0;
     rep[1] = r1;

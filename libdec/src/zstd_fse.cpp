@@ -59,6 +59,9 @@ SeqEntry map_symbol(SeqKind kind, unsigned sym, uint16_t base, uint8_t nb) {
   }
 }
 
+bool build_seq_table(SeqKind kind, const int16_t* counts, unsigned nsym, unsigned log,
+                     SeqTable* t, Err* err = nullptr);
+
 }  // namespace
 
 size_t read_fse_counts(const uint8_t* src, size_t size, unsigned max_log, unsigned max_sym,
@@ -142,6 +145,19 @@ bool build_fse_table(const int16_t* counts, unsigned nsym, unsigned log, FseEntr
   return true;
 }
 
+namespace {
+bool build_seq_table(SeqKind kind, const int16_t* counts, unsigned nsym, unsigned log,
+                     SeqTable* t, Err* err) {
+  Err unused;
+  FseEntry fse[1u << kMaxFseLog];
+  if (!build_fse_table(counts, nsym, log, fse, err ? err : &unused)) return false;
+  for (unsigned u = 0; u < (1u << log); ++u)
+    t->e[u] = map_symbol(kind, fse[u].sym, fse[u].base, fse[u].nb);
+  t->log = log;
+  return true;
+}
+}  // namespace
+
 size_t read_seq_table(SeqKind kind, unsigned mode, const uint8_t* src, size_t size, SeqTable* t,
                       Err* err) {
   if (mode == 1) {  // RLE: one symbol, zero-bit state
@@ -151,23 +167,26 @@ size_t read_seq_table(SeqKind kind, unsigned mode, const uint8_t* src, size_t si
     t->e[0] = map_symbol(kind, src[0], 0, 0);
     return 1;
   }
-  int16_t counts[64];
-  const int16_t* c = counts;
-  unsigned nsym = 0, log = 0;
-  size_t used = 0;
-  if (mode == 0) {
-    c = kind == kLiteralLength ? kLLDefault : kind == kOffset ? kOFDefault : kMLDefault;
-    nsym = kind == kLiteralLength ? 36 : kind == kOffset ? 29 : 53;
-    log = kind == kOffset ? 5 : 6;
-  } else {
-    used = read_fse_counts(src, size, kMaxLog[kind], kMaxSym[kind], counts, &nsym, &log, err);
-    if (used == 0) return SIZE_MAX;
+  if (mode == 0) {  // predefined: built once (thread-safe static initialization)
+    static const auto kTables = [] {
+      struct Tables {
+        SeqTable t[3];
+      } r;
+      const int16_t* c[3] = {kLLDefault, kOFDefault, kMLDefault};
+      const unsigned nsym[3] = {36, 29, 53}, log[3] = {6, 5, 6};
+      for (int k = 0; k < 3; ++k) build_seq_table(SeqKind(k), c[k], nsym[k], log[k], &r.t[k]);
+      return r;
+    }();
+    const SeqTable& p = kTables.t[kind];
+    std::memcpy(t->e, p.e, sizeof(SeqEntry) << p.log);
+    t->log = p.log;
+    return 0;
   }
-  FseEntry fse[1u << kMaxFseLog];
-  if (!build_fse_table(c, nsym, log, fse, err)) return SIZE_MAX;
-  for (unsigned u = 0; u < (1u << log); ++u)
-    t->e[u] = map_symbol(kind, fse[u].sym, fse[u].base, fse[u].nb);
-  t->log = log;
+  int16_t counts[64];
+  unsigned nsym = 0, log = 0;
+  const size_t used =
+      read_fse_counts(src, size, kMaxLog[kind], kMaxSym[kind], counts, &nsym, &log, err);
+  if (used == 0 || !build_seq_table(kind, counts, nsym, log, t, err)) return SIZE_MAX;
   return used;
 }
 

@@ -91,10 +91,29 @@ size_t read_huffman_table(const uint8_t* src, size_t size, HufTable* t, Err* err
 
 namespace {
 
-inline uint8_t decode_symbol(const HufTable& t, BitReader& br, unsigned mb) {
-  const uint16_t e = t.e[br.peek(mb)];
-  br.skip(e >> 8);
+using State = BitReader::State;
+
+// One symbol; needs s.used + mb <= 64 (mb >= 1).
+inline uint8_t decode_symbol(const uint16_t* t, unsigned mb, State& s) {
+  const uint16_t e = t[(s.bits << s.used) >> (64 - mb)];
+  s.used += e >> 8;
   return uint8_t(e);
+}
+
+// Decodes dst[0..n) from one stream; 4 symbols of <= 11 bits per reload.
+void decode_stream(const uint16_t* t, unsigned mb, BitReader& br, State& s, uint8_t* d,
+                   uint8_t* e) {
+  for (; e - d >= 4; d += 4) {
+    br.reload(s);
+    d[0] = decode_symbol(t, mb, s);
+    d[1] = decode_symbol(t, mb, s);
+    d[2] = decode_symbol(t, mb, s);
+    d[3] = decode_symbol(t, mb, s);
+  }
+  for (; d < e; ++d) {
+    br.reload(s);
+    *d = decode_symbol(t, mb, s);
+  }
 }
 
 }  // namespace
@@ -102,48 +121,55 @@ inline uint8_t decode_symbol(const HufTable& t, BitReader& br, unsigned mb) {
 bool decode_huffman(const HufTable& t, bool four_streams, const uint8_t* src, size_t size,
                     uint8_t* dst, size_t n, Err* err) {
   const unsigned mb = t.max_bits;
-  const unsigned ns = four_streams ? 4 : 1;
-  BitReader br[4];
-  uint8_t* d[4];
-  uint8_t* e[4];
   if (!four_streams) {
-    if (!br[0].init(src, size)) return err->corrupt("bad Huffman stream");
-    d[0] = dst;
-    e[0] = dst + n;
-  } else {
-    // Jump table: three 2-byte stream sizes; each stream but the last regenerates ceil(n/4).
-    if (size < 6) return err->corrupt("Huffman jump table truncated");
-    size_t len[4], total = 6;
-    for (int i = 0; i < 3; ++i) total += len[i] = size_t(src[2 * i]) | size_t(src[2 * i + 1]) << 8;
-    if (total > size) return err->corrupt("Huffman jump table overruns the literals");
-    len[3] = size - total;
-    const size_t seg = (n + 3) / 4;
-    if (3 * seg > n) return err->corrupt("too few literals for 4 streams");
-    const uint8_t* p = src + 6;
-    for (int i = 0; i < 4; ++i) {
-      if (!br[i].init(p, len[i])) return err->corrupt("bad Huffman stream");
-      p += len[i];
-      d[i] = dst + i * seg;
-      e[i] = i == 3 ? dst + n : d[i] + seg;
-    }
-    // Interleaved main loop: 4 symbols of <= 11 bits per stream per reload.
-    while (e[3] - d[3] >= 4) {
-      for (int i = 0; i < 4; ++i) br[i].reload();
-      for (int k = 0; k < 4; ++k)
-        for (int i = 0; i < 4; ++i) *d[i]++ = decode_symbol(t, br[i], mb);
+    BitReader br;
+    if (!br.init(src, size)) return err->corrupt("bad Huffman stream");
+    State s = br.state();
+    decode_stream(t.e, mb, br, s, dst, dst + n);
+    br.state() = s;
+    if (br.remaining() != 0) return err->corrupt("Huffman stream not fully consumed");
+    return true;
+  }
+  // Jump table: three 2-byte stream sizes; each stream but the last regenerates ceil(n/4).
+  if (size < 6) return err->corrupt("Huffman jump table truncated");
+  size_t len[4], total = 6;
+  for (int i = 0; i < 3; ++i) total += len[i] = size_t(src[2 * i]) | size_t(src[2 * i + 1]) << 8;
+  if (total > size) return err->corrupt("Huffman jump table overruns the literals");
+  len[3] = size - total;
+  const size_t seg = (n + 3) / 4;
+  if (3 * seg > n) return err->corrupt("too few literals for 4 streams");
+  BitReader br[4];
+  const uint8_t* p = src + 6;
+  for (int i = 0; i < 4; ++i) {
+    if (!br[i].init(p, len[i])) return err->corrupt("bad Huffman stream");
+    p += len[i];
+  }
+  // Interleaved main loop over the 4 streams (independent dependency chains), state in locals.
+  State s0 = br[0].state(), s1 = br[1].state(), s2 = br[2].state(), s3 = br[3].state();
+  uint8_t *d0 = dst, *d1 = dst + seg, *d2 = dst + 2 * seg, *d3 = dst + 3 * seg;
+  uint8_t* const e3 = dst + n;
+  for (; e3 - d3 >= 4; d0 += 4, d1 += 4, d2 += 4, d3 += 4) {
+    br[0].reload(s0);
+    br[1].reload(s1);
+    br[2].reload(s2);
+    br[3].reload(s3);
+    for (int k = 0; k < 4; ++k) {
+      d0[k] = decode_symbol(t.e, mb, s0);
+      d1[k] = decode_symbol(t.e, mb, s1);
+      d2[k] = decode_symbol(t.e, mb, s2);
+      d3[k] = decode_symbol(t.e, mb, s3);
     }
   }
-  for (unsigned i = 0; i < ns; ++i) {
-    while (e[i] - d[i] >= 4) {
-      br[i].reload();
-      for (int k = 0; k < 4; ++k) *d[i]++ = decode_symbol(t, br[i], mb);
-    }
-    while (d[i] < e[i]) {
-      br[i].reload();
-      *d[i]++ = decode_symbol(t, br[i], mb);
-    }
+  decode_stream(t.e, mb, br[0], s0, d0, dst + seg);
+  decode_stream(t.e, mb, br[1], s1, d1, dst + 2 * seg);
+  decode_stream(t.e, mb, br[2], s2, d2, dst + 3 * seg);
+  decode_stream(t.e, mb, br[3], s3, d3, e3);
+  br[0].state() = s0;
+  br[1].state() = s1;
+  br[2].state() = s2;
+  br[3].state() = s3;
+  for (int i = 0; i < 4; ++i)
     if (br[i].remaining() != 0) return err->corrupt("Huffman stream not fully consumed");
-  }
   return true;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 
 #include "giv/giv_dec.h"
@@ -47,73 +48,80 @@ inline unsigned highbit(uint32_t x) { return 31u - unsigned(__builtin_clz(x)); }
 
 // Backward bitstream (4.1): read from the last byte's highest bit (after the end-mark 1 bit)
 // toward the first byte. Past the first byte it yields zeros; remaining() < 0 then tells.
-// Usage contract: after reload() at least 57 bits can be read before the next reload().
+// Contract: after a reload, at least 57 bits can be read before the next reload.
+// Hot loops keep a State copy in locals (so byte stores to the output cannot alias it) and call
+// reload(State&), which only falls back to the object near the start of the stream.
 class BitReader {
  public:
+  struct State {
+    uint64_t bits;
+    unsigned used;  // bits of `bits` consumed, counted from the top; <= 64
+    const uint8_t* ptr;
+  };
   BitReader() = default;
-  BitReader(const BitReader&) = delete;  // ptr_ may point into small_
+  BitReader(const BitReader&) = delete;  // ptr may point into small_
   BitReader& operator=(const BitReader&) = delete;
 
   bool init(const uint8_t* src, size_t size) {
     if (size == 0 || src[size - 1] == 0) return false;  // no end mark
     if (size >= 8) {
       begin_ = src;
-      ptr_ = src + size - 8;
+      s_.ptr = src + size - 8;
       pad_ = 0;
     } else {
       std::memset(small_, 0, sizeof small_);
       std::memcpy(small_ + 8 - size, src, size);
-      begin_ = ptr_ = small_;
+      begin_ = s_.ptr = small_;
       pad_ = int64_t(64 - 8 * size);
     }
-    bits_ = load64(ptr_);
-    used_ = unsigned(__builtin_clz(src[size - 1])) - 23;  // padding zeros + the end mark
+    fast_ = begin_ + 8;
+    s_.bits = load64(s_.ptr);
+    s_.used = unsigned(__builtin_clz(src[size - 1])) - 23;  // padding zeros + the end mark
     zeros_ = 0;
     return true;
   }
-  // Value of the next n bits (n <= 57, used_ + n <= 64): the "& 63" keeps n == 0 free of UB.
-  uint32_t peek(unsigned n) const {
-    return uint32_t((bits_ >> ((64 - used_ - n) & 63)) & ((uint64_t(1) << n) - 1));
-  }
-  void skip(unsigned n) { used_ += n; }
-  uint32_t read(unsigned n) {
-    uint32_t v = peek(n);
-    used_ += n;
+  // Next n bits (n <= 57, used + n <= 64); the "& 63" keeps n == 0 free of UB.
+  static uint32_t read(State& s, unsigned n) {
+    const uint32_t v = uint32_t((s.bits >> ((64 - s.used - n) & 63)) & ((uint64_t(1) << n) - 1));
+    s.used += n;
     return v;
   }
-  void reload() {
-    const size_t n = used_ >> 3;
-    if (n == 0) return;
-    if (size_t(ptr_ - begin_) >= n) {
-      ptr_ -= n;
-      used_ &= 7;
-      bits_ = load64(ptr_);
+  void reload(State& s) {
+    if (s.ptr >= fast_) {
+      s.ptr -= s.used >> 3;
+      s.used &= 7;
+      s.bits = load64(s.ptr);
     } else {
+      s_ = s;
       slow_reload();
+      s = s_;
     }
   }
+  State& state() { return s_; }
+  uint32_t read(unsigned n) { return read(s_, n); }
+  void reload() { reload(s_); }
   // Unread bits of the stream; negative once zeros past its start were read.
   int64_t remaining() const {
-    return int64_t(ptr_ - begin_) * 8 + 64 - int64_t(used_) - zeros_ - pad_;
+    return int64_t(s_.ptr - begin_) * 8 + 64 - int64_t(s_.used) - zeros_ - pad_;
   }
 
  private:
   void slow_reload() {
-    const size_t n = size_t(ptr_ - begin_);
+    const size_t want = s_.used >> 3, n = std::min(want, size_t(s_.ptr - begin_));
     if (n) {
-      ptr_ = begin_;
-      used_ -= unsigned(8 * n);
-      bits_ = load64(ptr_);
+      s_.ptr -= n;
+      s_.used -= unsigned(8 * n);
+      s_.bits = load64(s_.ptr);
     }
-    const unsigned z = used_ & ~7u;  // shift in whole zero bytes
-    bits_ = z >= 64 ? 0 : bits_ << z;
-    used_ -= z;
+    if (n == want) return;
+    const unsigned z = s_.used & ~7u;  // at the start: shift in whole zero bytes
+    s_.bits = z >= 64 ? 0 : s_.bits << z;
+    s_.used -= z;
     zeros_ += z;
   }
-  uint64_t bits_ = 0;
-  unsigned used_ = 0;  // bits of bits_ consumed, counted from the top
-  const uint8_t* ptr_ = nullptr;
+  State s_ = {0, 0, nullptr};
   const uint8_t* begin_ = nullptr;
+  const uint8_t* fast_ = nullptr;  // reload(State&) is a plain load while ptr >= fast_
   int64_t zeros_ = 0, pad_ = 0;
   uint8_t small_[8] = {};
 };
