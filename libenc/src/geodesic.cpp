@@ -31,9 +31,16 @@ std::vector<int> DijkstraResult::path_to(int v) const {
 
 void dijkstra(const MeshTopology& topo, const std::vector<double>& len, const DijkstraQuery& q,
               DijkstraResult* out) {
+  out->dist.assign(topo.num_vertices, kInfDist);
+  out->parent.assign(topo.num_vertices, -1);
+  dijkstra_grow(topo, len, q, out);
+}
+
+void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
+                   const DijkstraQuery& q, DijkstraResult* out) {
   const int nv = topo.num_vertices;
-  out->dist.assign(nv, kInfDist);
-  out->parent.assign(nv, -1);
+  out->dist.resize(nv, kInfDist);
+  out->parent.resize(nv, -1);
   out->settled.clear();
   out->reached_target = -1;
   using Item = std::pair<double, int>;
@@ -44,23 +51,23 @@ void dijkstra(const MeshTopology& topo, const std::vector<double>& len, const Di
   for (int s : q.sources) {
     if (s < 0 || s >= nv) continue;
     out->dist[s] = 0;
+    out->parent[s] = -1;
     heap.push({0.0, s});
   }
-  std::vector<char> done(nv, 0);
+  // Lazy deletion: an entry is stale when its key exceeds the current distance.
   while (!heap.empty()) {
     const auto [d, v] = heap.top();
     heap.pop();
-    if (done[v] || d > out->dist[v]) continue;
-    done[v] = 1;
+    if (d > out->dist[v]) continue;
     out->settled.push_back(v);
     if (q.target && (*q.target)[v]) {
       out->reached_target = v;
       return;
     }
+    if (q.terminal && (*q.terminal)[v] && d > 0) continue;
     for (int k = topo.ring_begin[v]; k < topo.ring_begin[v + 1]; ++k) {
       const int w = topo.ring_vertex[k];
       const int e = topo.ring_edge[k];
-      if (done[w]) continue;
       if (q.blocked_edge && (*q.blocked_edge)[e]) continue;
       if (q.blocked_vertex && (*q.blocked_vertex)[w]) continue;
       const double nd = d + len[e];

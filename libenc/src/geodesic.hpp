@@ -29,6 +29,8 @@ struct DijkstraQuery {
   const std::vector<char>* blocked_vertex = nullptr;  // never entered (sources exempt)
   const std::vector<char>* blocked_edge = nullptr;    // never traversed
   const std::vector<char>* target = nullptr;  // stop as soon as one of these is settled
+  const std::vector<char>* terminal = nullptr;  // may be reached but the search does not continue
+                                                // through them (e.g. other features)
 };
 
 struct DijkstraResult {
@@ -44,6 +46,11 @@ struct DijkstraResult {
 // reused when already sized.
 void dijkstra(const MeshTopology& topo, const std::vector<double>& len, const DijkstraQuery& q,
               DijkstraResult* out);
+// Incremental form: keeps out->dist/parent (must be sized) and lowers them with q.sources as new
+// zero-distance seeds; only the region that gets closer is visited. `settled` lists the vertices
+// whose distance changed.
+void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
+                   const DijkstraQuery& q, DijkstraResult* out);
 
 // Heat-method geodesics. init() assembles the cotangent Laplacian L and lumped mass M and factors
 // (M + tL) and (L + eps M) with SimplicialLDLT, t = t_scale * h^2 (h = mean edge length).
