@@ -24,6 +24,7 @@ constexpr size_t kFileHeaderSize = 8;
 // CRC check). Any other unknown tag is an unsupported feature.
 constexpr size_t kChunkHeaderSize = 8;
 constexpr size_t kChunkTrailerSize = 4;
+constexpr size_t kChunkOverhead = kChunkHeaderSize + kChunkTrailerSize;
 constexpr uint32_t make_tag(char a, char b, char c, char d) {
   return uint32_t(uint8_t(a)) | uint32_t(uint8_t(b)) << 8 | uint32_t(uint8_t(c)) << 16 |
          uint32_t(uint8_t(d)) << 24;
@@ -39,7 +40,10 @@ constexpr uint32_t kTagTail = make_tag('T', 'A', 'I', 'L');
 // Chunk order (spec/container.md):
 //   file header, SEQH, { SEGM, LAYT, FREC, VIDU... }*, [INDX, TAIL]
 // VIDU chunks of a segment: all of tier 0 in decode order, then tier 1, ... Each tier carries
-// exactly frame_count access units per segment; the first of each tier is an IDR.
+// exactly frame_count access units per segment, one per frame of the segment; the first of each
+// tier is an IDR. Ancillary chunks may appear anywhere after SEQH and before TAIL.
+// Fixed-size payloads (SEQH, SEGM) may grow in a later minor version: a file whose minor version
+// is > 0 may append bytes to them, which a 1.0 decoder ignores; in a 1.0 file they are corrupt.
 
 // ---- SEQH payload -------------------------------------------------------------------------------
 // fps_num u32 | fps_den u32 | frame_count u32 (kUnknownCount = live) | tier_count u8 |
@@ -50,10 +54,14 @@ constexpr uint32_t kUnknownCount = 0xFFFFFFFFu;
 constexpr uint8_t kQuantUniform = 0;
 constexpr uint8_t kProfileHigh444 = 244;
 constexpr uint8_t kChroma444 = 3;
+constexpr size_t kSequenceHeaderFixedSize = 16;
+constexpr size_t kTierInfoSize = 8;
 
 // ---- SEGM payload (20 bytes) --------------------------------------------------------------------
 // segment_index u32 (0, 1, 2, ... in file order) | first_frame u32 | frame_count u32 (>= 1) |
 // layout_id u32 | reserved u32 (0)
+// first_frame of segment k = sum of frame_count of segments 0..k-1.
+constexpr size_t kSegmentHeaderSize = 20;
 
 // ---- LAYT payload -------------------------------------------------------------------------------
 // layout_id u32 | raw_size u32 | zstd frame (RFC 8878) decompressing to exactly raw_size bytes:
@@ -62,29 +70,49 @@ constexpr uint8_t kChroma444 = 3;
 //   tier_count * { grid_size u16 | segment_count u16 |
 //                  segment_count * { start u32 | length u32 | path u16 | flags u8 | reserved u8 } }
 //   flags bit 0: reversed (the segment runs from the path's end node to its start node).
-// Validity: segments tile the perimeter [0, 4(N-1)) in increasing start from 0; a path appears once
-// (an open-boundary run, no mate) or twice (mates: same length, opposite directions); the end node
-// of each segment is the start node of the next (cyclically).
+// Validity (per tier): tier_count and grid sizes equal SEQH's; segment_count >= 1; segments tile
+// the perimeter [0, 4(N-1)): start of the first is 0, start of the next = start + length, the last
+// ends at 4(N-1); path < path_count; every path appears once (an open-boundary run, no mate) or
+// twice (mates: same length, opposite reversed flags); start_node, end_node < node_count; the end
+// node of each segment is the start node of the next (cyclically). The raw body has no trailing
+// bytes. LAYT layout_id equals SEGM layout_id; two LAYT with the same id in a file are identical.
+constexpr size_t kLayoutFixedSize = 8;
+constexpr uint8_t kLayoutSegmentReversed = 1;
 
 // ---- FREC payload -------------------------------------------------------------------------------
 // raw_size u32 | zstd frame decompressing to exactly frame_count * 24 bytes:
-//   per frame: layout_id u32 | flags u32 (0) | origin f32[3] | extent f32 (finite, > 0)
+//   per frame: layout_id u32 (= SEGM layout_id) | flags u32 (0) | origin f32[3] (finite) |
+//              extent f32 (finite, > 0)
 // Dequantization (normative, float32, no contraction): step = extent / float((1 << bits) - 1);
 // coordinate = origin[c] + float(q) * step.
+constexpr size_t kFrameRecordSize = 24;
 
 // ---- VIDU payload -------------------------------------------------------------------------------
 // tier u8 | flags u8 (bit 0: IDR) | reserved u16 (0) | frame u32 (presentation index) |
 // H.264 Annex B bytes (>= 1 byte) holding one access unit. Planes: Y = X, Cb = Y, Cr = Z.
+// frame lies in [first_frame, first_frame + frame_count) of the segment and is distinct within a
+// tier; tier is the tier whose access units are being carried (tier-major order).
 constexpr uint8_t kAccessUnitIdr = 1;
+constexpr size_t kAccessUnitHeaderSize = 8;
 
 // ---- INDX payload -------------------------------------------------------------------------------
 // segment_count u32 | tier_count u8 | reserved u8[3] (0) |
-// segment_count * { offset u64 (file offset of the SEGM chunk) | first_frame u32 | frame_count u32 } |
-// for each segment, for each tier, for each frame of the segment:
+// segment_count * { offset u64 (file offset of the SEGM chunk) | first_frame u32 | frame_count u32
+// } | for each segment, for each tier, for each frame of the segment:
 //   entry u32: bit 31 = IDR, bits 0..30 = offset of the VIDU chunk relative to the SEGM offset.
+// Validity: tier_count and the sum of frame_count equal SEQH's (when known); segments are
+// contiguous from frame 0; offsets strictly increase; per segment the entries strictly increase,
+// and the first entry of each tier has the IDR bit; the payload holds no other bytes.
+constexpr size_t kIndexFixedSize = 8;
+constexpr size_t kIndexSegmentSize = 16;
+constexpr uint32_t kIndexIdrBit = 0x80000000u;
 // ---- TAIL payload (8 bytes): index_offset u64 (file offset of the INDX chunk). Last chunk.
+// A file with an index therefore ends with the 20 bytes of TAIL.
+constexpr size_t kTailPayloadSize = 8;
+constexpr size_t kTailChunkSize = kChunkOverhead + kTailPayloadSize;
 
-// ---- Limits that are part of the format (spec/limits.md) -----------------------------------------
+// ---- Limits that are part of the format (spec/limits.md)
+// -----------------------------------------
 constexpr uint32_t kMinGridSize = 3;
 constexpr uint32_t kMaxGridSize = 4096;
 constexpr uint32_t kMaxTiers = 8;
@@ -142,16 +170,41 @@ struct FrameRecord {
   float extent = 1;
 };
 
+struct IndexSegment {
+  uint64_t offset = 0;  // file offset of the SEGM chunk
+  uint32_t first_frame = 0;
+  uint32_t frame_count = 0;
+};
+
+struct Index {
+  uint8_t tier_count = 0;
+  std::vector<IndexSegment> segments;
+  // Per segment, per tier, per frame: bit 31 IDR, bits 0..30 VIDU offset relative to the SEGM.
+  std::vector<uint32_t> entries;
+};
+
 // Perimeter coordinate s in [0, 4(N-1)) -> grid sample (x = column, y = row), counter-clockwise:
 // side 0: (s, 0); side 1: (L, s-L); side 2: (3L-s, L); side 3: (0, 4L-s), with L = N-1.
 inline void perimeter_to_grid(uint32_t s, uint32_t n, uint32_t* x, uint32_t* y) {
   const uint32_t l = n - 1;
   const uint32_t side = s / l, t = s % l;
   switch (side) {
-    case 0: *x = t; *y = 0; break;
-    case 1: *x = l; *y = t; break;
-    case 2: *x = l - t; *y = l; break;
-    default: *x = 0; *y = l - t; break;
+    case 0:
+      *x = t;
+      *y = 0;
+      break;
+    case 1:
+      *x = l;
+      *y = t;
+      break;
+    case 2:
+      *x = l - t;
+      *y = l;
+      break;
+    default:
+      *x = 0;
+      *y = l - t;
+      break;
   }
 }
 
