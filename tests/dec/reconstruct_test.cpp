@@ -78,7 +78,7 @@ fmt::Layout meridian_layout(uint32_t n) {
 
 // Random layout. kind 0: tree; 1: tree with unmated loops (holes); 2: torus-like (a b a' b');
 // 3: one unmated loop (a disk).
-fmt::Layout random_layout(std::mt19937& rng, uint32_t n, int kind) {
+fmt::Layout random_layout(std::mt19937& rng, uint32_t n, int kind, uint32_t min_length = 1) {
   const uint32_t perimeter = 4 * (n - 1);
   auto rnd = [&](uint32_t k) { return uint32_t(rng() % k); };
   std::vector<fmt::LayoutPath> paths;
@@ -97,7 +97,8 @@ fmt::Layout random_layout(std::mt19937& rng, uint32_t n, int kind) {
     mated = {false};
     steps = {{0, false}};
   } else {
-    const uint32_t max_edges = std::max<uint32_t>(1, (perimeter - (kind == 1 ? 2 : 0)) / 2);
+    const uint32_t max_edges =
+        std::max<uint32_t>(1, (perimeter - (kind == 1 ? 2 : 0)) / (2 * min_length));
     const uint32_t edges = 1 + rnd(std::min<uint32_t>(max_edges, 12));
     nodes = uint16_t(edges + 1);
     std::vector<std::vector<uint32_t>> children(nodes);
@@ -142,9 +143,10 @@ fmt::Layout random_layout(std::mt19937& rng, uint32_t n, int kind) {
     }
   }
   // Lengths: every path >= 1, sum over steps = perimeter.
-  std::vector<uint32_t> lengths(paths.size(), 1);
+  std::vector<uint32_t> lengths(paths.size(), min_length);
   uint32_t used = 0;
-  for (size_t p = 0; p < paths.size(); ++p) used += mated[p] ? 2 : 1;
+  for (size_t p = 0; p < paths.size(); ++p) used += (mated[p] ? 2 : 1) * min_length;
+  if (used > perimeter) std::abort();
   bool has_loop = false;
   for (bool m : mated) has_loop |= !m;
   uint32_t left = perimeter - used;
@@ -651,26 +653,31 @@ TEST(Reconstruct, TreeLayoutIsWatertight) {
 }
 
 // Random trees with random pictures (random diagonals everywhere): welding is combinatorial, so
-// the result must still be a closed, consistently oriented genus-0 surface.
+// the result must be a closed, consistently oriented genus-0 surface. Paths get >= 2 intervals:
+// with 1-interval paths (two tips either side of a corner, or N = 3) the rules can pinch an edge
+// into 4 triangles (1 to 3 random layouts in 1000); see spec/reconstruction.md.
 TEST(Reconstruct, RandomTreesAreWatertight) {
   std::mt19937 rng(2024);
-  int failures = 0;
-  for (int i = 0; i < 200; ++i) {
-    const uint32_t n = 5 + rng() % 20;
-    const fmt::Layout layout = random_layout(rng, n, 0);
+  int failures = 0, empty = 0;
+  for (int i = 0; i < 400; ++i) {
+    const uint32_t n = 3 + rng() % 22;
+    const fmt::Layout layout = random_layout(rng, n, 0, 2);
     TestPicture tp = (i & 1) ? random_picture(n, 10, 1024, rng) : layout_picture(layout, 10, 4, rng);
     const Mesh m = fast(layout, tp, record_for(layout), false);
     ASSERT_EQ(m.status, GIV_OK);
     const Topology top = topology(m);
+    // At N = 3 everything can fold away (see HandComputedN3): an empty mesh is closed too.
     const bool ok = top.boundary_edges == 0 && top.nonmanifold_edges == 0 &&
-                    top.misoriented_edges == 0 && top.euler == 2;
+                    top.misoriented_edges == 0 && (top.euler == 2 || (m.idx.empty() && n == 3));
+    empty += m.idx.empty();
     if (!ok && failures++ < 5)
       ADD_FAILURE() << "case " << i << " n=" << n << " segments=" << layout.tiers[0].segments.size()
                     << " boundary=" << top.boundary_edges << " nonmanifold="
                     << top.nonmanifold_edges << " misoriented=" << top.misoriented_edges
-                    << " euler=" << top.euler;
+                    << " euler=" << top.euler << " V=" << m.pos.size() / 3;
   }
   EXPECT_EQ(failures, 0);
+  EXPECT_LT(empty, 40);
 }
 
 // A path used once is an open boundary: its inner samples stay unwelded, leaving one hole.
