@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
-# Runs every GIV test: builds first (installing missing Debian packages), then ctest.
+# Runs every GIV test: sets up and builds first (installing missing Debian packages), then ctest.
+# Tests that need the real data read GIV_DATA (default: ../shared/data next to the repository) and
+# are reported as skipped, with the reason, when it is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-export GIV_DATA=${GIV_DATA:-$(cd .. && pwd)/shared/data}
-ctest --test-dir "${GIV_BUILD_DIR:-build}" --output-on-failure -j"$(nproc)"
+if [ -z "${GIV_DATA:-}" ] && [ -d ../shared/data ]; then
+  GIV_DATA=$(cd ../shared/data && pwd)
+fi
+export GIV_DATA=${GIV_DATA:-$(pwd)/../shared/data}
+[ -d "$GIV_DATA" ] || echo "test: no data at $GIV_DATA: tests that need it will be skipped"
+ctest --test-dir "${GIV_BUILD_DIR:-build}" --output-on-failure -j"${GIV_JOBS:-$(nproc)}" "$@"
