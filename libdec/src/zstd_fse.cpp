@@ -14,8 +14,11 @@ struct ForwardBits {
   uint32_t peek(unsigned n) const {
     uint32_t v = 0;
     const size_t byte = pos >> 3;
-    for (unsigned i = 0; i < 4; ++i)
-      if (byte + i < size) v |= uint32_t(p[byte + i]) << (8 * i);
+    if (byte + 4 <= size) {
+      v = load32(p + byte);
+    } else {
+      for (unsigned i = 0; byte + i < size && i < 4; ++i) v |= uint32_t(p[byte + i]) << (8 * i);
+    }
     return (v >> (pos & 7)) & ((1u << n) - 1);
   }
   uint32_t read(unsigned n) {
@@ -151,8 +154,12 @@ bool build_seq_table(SeqKind kind, const int16_t* counts, unsigned nsym, unsigne
   Err unused;
   FseEntry fse[1u << kMaxFseLog];
   if (!build_fse_table(counts, nsym, log, fse, err ? err : &unused)) return false;
-  for (unsigned u = 0; u < (1u << log); ++u)
-    t->e[u] = map_symbol(kind, fse[u].sym, fse[u].base, fse[u].nb);
+  SeqEntry code[53];  // per symbol: baseline and extra bits
+  for (unsigned s = 0; s < nsym; ++s) code[s] = map_symbol(kind, s, 0, 0);
+  for (unsigned u = 0; u < (1u << log); ++u) {
+    const SeqEntry& c = code[fse[u].sym];
+    t->e[u] = {c.value, fse[u].base, fse[u].nb, c.extra};
+  }
   t->log = log;
   return true;
 }

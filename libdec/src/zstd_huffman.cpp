@@ -144,16 +144,17 @@ bool decode_huffman(const HufTable& t, bool four_streams, const uint8_t* src, si
     if (!br[i].init(p, len[i])) return err->corrupt("bad Huffman stream");
     p += len[i];
   }
-  // Interleaved main loop over the 4 streams (independent dependency chains), state in locals.
+  // Interleaved main loop over the 4 streams (independent dependency chains), state in locals;
+  // 5 symbols of <= 11 bits fit the 57 bits guaranteed after a reload.
   State s0 = br[0].state(), s1 = br[1].state(), s2 = br[2].state(), s3 = br[3].state();
   uint8_t *d0 = dst, *d1 = dst + seg, *d2 = dst + 2 * seg, *d3 = dst + 3 * seg;
   uint8_t* const e3 = dst + n;
-  for (; e3 - d3 >= 4; d0 += 4, d1 += 4, d2 += 4, d3 += 4) {
+  for (; e3 - d3 >= 5; d0 += 5, d1 += 5, d2 += 5, d3 += 5) {
     br[0].reload(s0);
     br[1].reload(s1);
     br[2].reload(s2);
     br[3].reload(s3);
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 5; ++k) {
       d0[k] = decode_symbol(t.e, mb, s0);
       d1[k] = decode_symbol(t.e, mb, s1);
       d2[k] = decode_symbol(t.e, mb, s2);

@@ -80,9 +80,10 @@ class BitReader {
     zeros_ = 0;
     return true;
   }
-  // Next n bits (n <= 57, used + n <= 64); the "& 63" keeps n == 0 free of UB.
+  // Next n bits (n <= 57, used + n <= 64). used == 64 only happens with n == 0, where
+  // "& 63" avoids UB and the final shift by 63 yields 0 whatever was shifted in.
   static uint32_t read(State& s, unsigned n) {
-    const uint32_t v = uint32_t((s.bits >> ((64 - s.used - n) & 63)) & ((uint64_t(1) << n) - 1));
+    const uint32_t v = uint32_t(((s.bits << (s.used & 63)) >> 1) >> (63 - n));
     s.used += n;
     return v;
   }
