@@ -122,6 +122,12 @@ struct giv_decoder {
       sticky = st;
     return st;
   }
+  // Errors of a call that does not parse the stream (a bad picture, a frame no longer cached, a
+  // bad index given to load_index): reported, but they do not stop the stream.
+  giv_status report(giv_status st, std::string message) {
+    error = std::move(message);
+    return st;
+  }
   giv_status chunk_error(const Chunk& c, giv_status st, const std::string& message) {
     return set_error(st, tag_name(c.tag) + " chunk at byte " + num(c.offset) + ": " + message);
   }
@@ -544,7 +550,7 @@ giv_status giv_decoder::push(const uint8_t* data, size_t size, size_t* consumed)
 }
 
 giv_status giv_decoder::reconstruct(uint32_t frame, const giv_picture* picture, giv_mesh* mesh) {
-  if (!have_seq) return set_error(GIV_ERR_INVALID_ARG, "reconstruct: no sequence header yet");
+  if (!have_seq) return report(GIV_ERR_INVALID_ARG, "reconstruct: no sequence header yet");
   std::shared_ptr<SegmentMeta> meta;
   for (auto it = cache.rbegin(); it != cache.rend(); ++it) {
     const fmt::SegmentHeader& h = (*it)->header;
@@ -554,8 +560,8 @@ giv_status giv_decoder::reconstruct(uint32_t frame, const giv_picture* picture, 
     }
   }
   if (!meta)
-    return set_error(GIV_ERR_INVALID_ARG,
-                     "reconstruct: frame " + num(frame) + " is not in the cached segments");
+    return report(GIV_ERR_INVALID_ARG,
+                  "reconstruct: frame " + num(frame) + " is not in the cached segments");
   Prepared* p = nullptr;
   for (auto& q : prepared)
     if (q.layout == meta->layout && q.tier == meta->tier) p = &q;
@@ -566,16 +572,16 @@ giv_status giv_decoder::reconstruct(uint32_t frame, const giv_picture* picture, 
     const fmt::TierInfo& tier = seq.tiers[meta->tier];
     if (!p->charge.take(&budget, reconstructor_bytes(tier.grid_size))) {
       prepared.pop_back();
-      return set_error(GIV_ERR_LIMIT, "reconstruct: tables for grid " + num(tier.grid_size) +
-                                          " exceed max_memory");
+      return report(GIV_ERR_LIMIT,
+                    "reconstruct: tables for grid " + num(tier.grid_size) + " exceed max_memory");
     }
     p->reconstructor = std::make_unique<Reconstructor>();
     std::string message;
     giv_status st = p->reconstructor->prepare(meta->layout->layout, meta->tier, tier, &message);
     if (st != GIV_OK) {
       prepared.pop_back();
-      return set_error(st, "layout " + num(meta->layout->layout.id) + " tier " + num(meta->tier) +
-                               ": " + message);
+      return report(st, "layout " + num(meta->layout->layout.id) + " tier " + num(meta->tier) +
+                            ": " + message);
     }
     p->layout = meta->layout;
     p->tier = meta->tier;
@@ -599,11 +605,7 @@ giv_status giv_decoder::reconstruct(uint32_t frame, const giv_picture* picture, 
       p->reconstructor->run(pic, meta->records[frame - meta->header.first_frame], &out, &message);
   mesh->vertex_count = st == GIV_OK ? out.vertex_count : 0;
   mesh->triangle_count = st == GIV_OK ? out.triangle_count : 0;
-  if (st != GIV_OK) {
-    // Bad pictures are the caller's (or the H.264 decoder's) problem, not a stream state error.
-    error = "reconstruct frame " + num(frame) + ": " + message;
-    return st;
-  }
+  if (st != GIV_OK) return report(st, "reconstruct frame " + num(frame) + ": " + message);
   return GIV_OK;
 }
 
@@ -782,33 +784,28 @@ giv_status giv_decoder_next_access_unit(giv_decoder* dec, giv_access_unit* out) 
 
 giv_status giv_decoder_load_index(giv_decoder* dec, const uint8_t* data, size_t size) {
   if (!dec || (!data && size)) return GIV_ERR_INVALID_ARG;
-  if (!dec->have_seq)
-    return dec->set_error(GIV_ERR_INVALID_ARG, "load_index: no sequence header yet");
+  if (!dec->have_seq) return dec->report(GIV_ERR_INVALID_ARG, "load_index: no sequence header yet");
   GIV_GUARD(dec, {
     Chunk c;
     std::string message;
     giv_status st = parse_chunk(data, size, 0, dec->settings.max_chunk_size,
                                 dec->settings.verify_crc != 0, &c, &message);
     if (st == GIV_ERR_NEED_MORE_DATA)
-      return dec->set_error(GIV_ERR_TRUNCATED, "load_index: data ends inside the INDX chunk");
-    if (st != GIV_OK) return dec->set_error(st, "load_index: " + message);  // not sticky below
+      return dec->report(GIV_ERR_TRUNCATED, "load_index: data ends inside the INDX chunk");
+    if (st != GIV_OK) return dec->report(st, "load_index: " + message);
     if (c.tag != fmt::kTagIndex)
-      return dec->set_error(GIV_ERR_CORRUPT,
-                            "load_index: chunk " + tag_name(c.tag) + " is not INDX");
+      return dec->report(GIV_ERR_CORRUPT, "load_index: chunk " + tag_name(c.tag) + " is not INDX");
     Charge charge;
     if (!charge.take(&dec->budget, 2 * uint64_t(c.size)))
-      return dec->set_error(GIV_ERR_LIMIT, "load_index: index exceeds max_memory");
+      return dec->report(GIV_ERR_LIMIT, "load_index: index exceeds max_memory");
     fmt::Index idx;
     st = parse_index(c.payload, c.size, dec->seq, dec->limits, &idx, &message);
     if (st == GIV_OK) st = dec->check_index_against_seen(idx, &message);
-    if (st != GIV_OK) {
-      dec->error = "load_index: INDX: " + message;
-      return st;
-    }
+    if (st != GIV_OK) return dec->report(st, "load_index: INDX: " + message);
     charge.reset();
     dec->index_charge.reset();
     if (!dec->index_charge.take(&dec->budget, 2 * uint64_t(c.size)))
-      return dec->set_error(GIV_ERR_LIMIT, "load_index: index exceeds max_memory");
+      return dec->report(GIV_ERR_LIMIT, "load_index: index exceeds max_memory");
     dec->index = std::move(idx);
     dec->index_loaded = true;
     return GIV_OK;

@@ -10,6 +10,10 @@
 #include "giv/giv_dec.hpp"
 #include "giv_test_file.h"
 
+#ifdef GIV_HAVE_WRITER
+#include <zstd.h>
+#endif
+
 namespace giv::test {
 namespace {
 
@@ -68,6 +72,7 @@ TEST(CApi, CreateDestroyAndSettings) {
   giv_decoder_destroy(&dec);
 }
 
+#ifdef GIV_HAVE_WRITER
 TEST(CApi, RoundTripAccessUnitsAndInfo) {
   FileOptions o;
   const std::vector<uint8_t> file = make_file(o);
@@ -121,6 +126,8 @@ TEST(CApi, RoundTripAccessUnitsAndInfo) {
   EXPECT_EQ(t, 32u);
   EXPECT_EQ(dec.mesh_capacity(2, &v, &t), GIV_ERR_INVALID_ARG);
 }
+
+#endif  // GIV_HAVE_WRITER
 
 TEST(CApi, SelectTier) {
   const std::vector<uint8_t> file = make_file();
@@ -614,6 +621,67 @@ TEST(CApi, ReconstructFromAFlatPicture) {
   EXPECT_EQ(dec.reconstruct(99, pic, &mesh), GIV_ERR_INVALID_ARG);
   pic.width = 8;
   EXPECT_EQ(dec.reconstruct(0, pic, &mesh), GIV_ERR_INVALID_ARG);
+}
+
+#ifdef GIV_HAVE_WRITER
+TEST(CApi, SharedLayoutIdsMustAgree) {
+  FileOptions fo;
+  fo.distinct_layouts = false;
+  fo.index = false;
+  const std::vector<uint8_t> file = make_file(fo);
+  REQUIRE_WRITER(file);
+  EXPECT_EQ(final_of(file), GIV_END_OF_STREAM);
+  // Segment 1 repeats layout 7 with a different body: genus 1 instead of 0.
+  auto chunks = split_chunks(file);
+  const size_t i = size_t(find_chunk(chunks, fmt::kTagLayout, 1));
+  std::vector<uint8_t> raw = writer::ContainerWriter::serialize_layout(simple_layout(7, fo.grids));
+  raw[0] = 1;
+  std::vector<uint8_t> z(ZSTD_compressBound(raw.size()));
+  z.resize(ZSTD_compress(z.data(), z.size(), raw.data(), raw.size(), 1));
+  std::vector<uint8_t>& p = chunks[i].payload;
+  p.resize(8);
+  p.insert(p.end(), z.begin(), z.end());
+  const DecodeResult r = decode(join_chunks(file, chunks), {});
+  EXPECT_EQ(r.final_status, GIV_ERR_CORRUPT);
+  EXPECT_NE(r.message.find("differs"), std::string::npos) << r.message;
+}
+
+#endif  // GIV_HAVE_WRITER
+
+TEST(CApi, DuplicateFrameInATier) {
+  const std::vector<uint8_t> file = make_file();
+  REQUIRE_WRITER(file);
+  auto chunks = split_chunks(file);
+  // Segment 1 (frames 2..4), tier 0: the third access unit claims frame 3 again.
+  const size_t i = size_t(find_chunk(chunks, fmt::kTagAccessUnit, 4 + 2));
+  ASSERT_EQ(dec::load_u32(&chunks[i].payload[4]), 4u);
+  chunks[i].payload[4] = 3;
+  const DecodeResult r = decode(join_chunks(file, chunks), {});
+  EXPECT_EQ(r.final_status, GIV_ERR_CORRUPT);
+  EXPECT_NE(r.message.find("twice"), std::string::npos) << r.message;
+}
+
+TEST(CApi, CallErrorsAreNotSticky) {
+  const std::vector<uint8_t> file = make_file();
+  REQUIRE_WRITER(file);
+  Decoder dec;
+  ASSERT_EQ(dec.create(), GIV_OK);
+  ASSERT_EQ(dec.push(file.data(), file.size()), GIV_OK);
+  giv_access_unit au;
+  ASSERT_EQ(dec.next_access_unit(&au), GIV_OK);
+  // A damaged index given by the caller, a bad picture: reported, the stream goes on.
+  const auto chunks = split_chunks(file);
+  const RawChunk& indx = chunks[size_t(find_chunk(chunks, fmt::kTagIndex))];
+  std::vector<uint8_t> bad(file.begin() + long(indx.offset), file.end());
+  bad[9] ^= 1;
+  EXPECT_EQ(dec.load_index(bad.data(), bad.size()), GIV_ERR_CORRUPT);
+  EXPECT_NE(std::string(dec.last_error()).find("load_index"), std::string::npos);
+  EXPECT_EQ(dec.load_index(file.data(), 64), GIV_ERR_CORRUPT);  // SEQH, not INDX
+  giv_picture pic{};
+  giv_mesh mesh{};
+  EXPECT_EQ(dec.reconstruct(0, pic, &mesh), GIV_ERR_INVALID_ARG);
+  EXPECT_EQ(dec.next_access_unit(&au), GIV_OK);
+  EXPECT_EQ(au.frame, 1u);
 }
 
 }  // namespace
