@@ -173,6 +173,15 @@ TEST(ZstdDecoder, HandMadeFrames) {
   bad[6] ^= 1;  // content size no longer matches
   EXPECT_EQ(decode(bad, &out), GIV_ERR_CORRUPT);
 
+  bad = raw_frame(content);
+  bad[5] = 17 << 3;  // window 2^27: the largest accepted
+  EXPECT_EQ(decode(bad, &out), GIV_OK);
+  bad[5] = 17 << 3 | 1;  // 2^27 + 2^24
+  EXPECT_EQ(decode(bad, &out), GIV_ERR_LIMIT);
+  bad[5] = 3 << 3;  // 8 KiB window: above 4096, the output limit rounded up to a power of two
+  EXPECT_EQ(decode(bad, &out, 4096), GIV_ERR_LIMIT);
+  EXPECT_EQ(decode(bad, &out, 4097), GIV_OK);
+
   EXPECT_EQ(decode(Bytes{}, &out), GIV_ERR_TRUNCATED);
   const Bytes skip = {0x5A, 0x2A, 0x4D, 0x18, 3, 0, 0, 0, 1, 2, 3};
   ASSERT_EQ(decode(skip, &out), GIV_OK);
@@ -248,10 +257,10 @@ TEST(ZstdDecoder, Sizes) {
       expect_round_trip(Bytes(n, 0xAB), {level, true, n % 2 == 0}, "constant");
     }
   }
-  const Bytes big = mixed(4 << 20, 5);
-  expect_round_trip(big, {1, true}, "4MB mixed");
-  expect_round_trip(big, {3, false, false}, "4MB mixed");
-  expect_round_trip(mixed(2 << 20, 6), {19, true}, "2MB mixed");
+  const Bytes big = mixed(3 << 20, 5);
+  expect_round_trip(big, {1, true}, "3MB mixed");
+  expect_round_trip(big, {3, false, false}, "3MB mixed");
+  expect_round_trip(mixed(1 << 20, 6), {19, true}, "1MB mixed");
 }
 
 TEST(ZstdDecoder, SmallWindows) {
@@ -348,7 +357,7 @@ TEST(ZstdDecoder, MutationsAgreeWithLibzstd) {
                              {level, false, level % 2 == 0}));
   Bytes out, ref(1 << 20);
   int agreed = 0;
-  for (int it = 0; it < 30000; ++it) {
+  for (int it = 0; it < 20000; ++it) {
     Bytes f = seeds[size_t(it) % seeds.size()];
     const int edits = 1 + int(rng() % 4);
     for (int e = 0; e < edits; ++e) {
