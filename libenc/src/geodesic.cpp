@@ -96,6 +96,7 @@ Status HeatGeodesic::init(const TriMesh& mesh, const MeshTopology& topo, double 
   std::vector<Eigen::Triplet<double>> lt;
   lt.reserve(mesh.F.size() * 12);
   const double min_area = 1e-14 * h_ * h_;
+  std::vector<double> edge_w(topo.edges.size(), 0.0);
   for (size_t f = 0; f < mesh.F.size(); ++f) {
     if (topo.face_edge[f][0] < 0) continue;  // repeated index
     FaceData fd;
@@ -115,18 +116,25 @@ Status HeatGeodesic::init(const TriMesh& mesh, const MeshTopology& topo, double 
       fd.cot[i] = a.dot(b) / a.cross(b).norm();
     }
     for (int k = 0; k < 3; ++k) {
-      const int i = fd.v[(k + 1) % 3], j = fd.v[(k + 2) % 3];
-      const double w = 0.5 * fd.cot[k];
-      lt.emplace_back(i, j, -w);
-      lt.emplace_back(j, i, -w);
-      lt.emplace_back(i, i, w);
-      lt.emplace_back(j, j, w);
+      edge_w[topo.face_edge[f][k]] += 0.5 * fd.cot[k];
       mass_[fd.v[k]] += fd.area / 3.0;
     }
     total_area_ += fd.area;
     faces_.push_back(fd);
   }
   if (faces_.empty()) return Status(StatusCode::kBadMesh, "heat method: no non-degenerate face");
+  // Negative cotangent weights (obtuse, stretched triangles, e.g. on steep protrusions) break the
+  // maximum principle: the heat solution oscillates and far-field gradients point anywhere. Clamp
+  // them at 0 (an M-matrix); the small loss of accuracy is far better than wrong directions.
+  for (size_t e = 0; e < edge_w.size(); ++e) {
+    const double w = std::max(edge_w[e], 0.0);
+    if (w == 0) continue;
+    const int i = topo.edges[e].v0, j = topo.edges[e].v1;
+    lt.emplace_back(i, j, -w);
+    lt.emplace_back(j, i, -w);
+    lt.emplace_back(i, i, w);
+    lt.emplace_back(j, j, w);
+  }
   // Isolated vertices: give them unit mass / identity rows so the systems stay non-singular.
   for (int v = 0; v < nv_; ++v) {
     if (mass_[v] <= 0) {

@@ -1,0 +1,84 @@
+// Builds the per-frame cut graph of the seed paper (Tung & Matsuyama 2012, Sec. 3.3):
+// - first frame (or after reset(), or when the feature set / genus / holes change): greedy Eq. 4,
+//   starting from the centre (genus 0) or the tree-cotree handle loops through the centre, each
+//   step adding the shortest edge path from the unlinked feature (or hole) closest to the graph;
+// - later frames (temporal mode): the same additions in the same order, each attachment node
+//   chosen on the same host path by Eq. 9 (lambda-weighted between the point geodesically
+//   consistent with the previous node and the current shortest-path intersection, keeping the
+//   previous order along the host), and each path the MAP of the MRF of Eqs. 5-8 (Viterbi over
+//   `mrf_nodes` nodes), so the abstract graph and structure_key stay the same;
+// - baseline (temporal = false): a fresh greedy cut every frame ("GIS"-like comparison).
+// Output paths are simple, meet only at nodes and never run along an open boundary (except the
+// hole loops themselves, flagged is_hole_boundary).
+#ifndef GIV_ENC_CUT_GRAPH_BUILDER_HPP
+#define GIV_ENC_CUT_GRAPH_BUILDER_HPP
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "cut_graph.hpp"
+#include "mesh.hpp"
+#include "mesh_topology.hpp"
+#include "status.hpp"
+
+namespace giv::enc {
+
+struct CutGraphOptions {
+  bool temporal = true;       // temporal priors (false: greedy every frame, lambda ignored)
+  double lambda = 0.5;        // Eq. 9 and MRF weight of the t-1 prior vs the current shortest path
+  double persistence = 0.05;  // extremity threshold on normalized mu
+  double mu_base_coeff = 0.005;  // base spacing r = sqrt(coeff * area)
+  int mu_max_bases = 24;         // cap on mu bases (each is one Dijkstra); see features_test
+  int max_extremities = 16;
+  double nms_radius = 0.05;   // geodesic non-maximum suppression (fraction of sqrt(area)), 0 = off
+  int mrf_nodes = 8;          // K: MRF nodes per path at fractions k/K of its length
+  int mrf_labels = 40;        // max candidate vertices per MRF node
+  double mrf_radius = 0.04;   // label search radius (fraction of sqrt(area)), at least 3 edges
+  // Heat-method distance fields (signatures, MRF unaries) up to this many vertices; above it the
+  // edge-graph Dijkstra is used (its metrication bias is consistent when the resolution is; the
+  // heat factorization costs ~40-80 ms at 10k vertices). 0 = never, large = always.
+  int heat_max_vertices = 0;
+  int threads = 2;
+};
+
+struct CutGraphStats {
+  int extremities = 0;
+  int bases = 0;
+  double cut_length = 0;
+  bool structure_changed = false;  // structure_key differs from the previous frame's
+  bool temporal_used = false;      // this frame followed the previous one's additions
+  double seconds_mu = 0, seconds_features = 0, seconds_match = 0, seconds_paths = 0;
+  double seconds_total = 0;
+};
+
+class CutGraphBuilder {
+ public:
+  explicit CutGraphBuilder(CutGraphOptions options = {});
+  ~CutGraphBuilder();
+  CutGraphBuilder(CutGraphBuilder&&) noexcept;
+  CutGraphBuilder& operator=(CutGraphBuilder&&) noexcept;
+  // Builds the cut graph of `mesh` (one connected, manifold, oriented component with at least 4
+  // faces). Uses the previous frame's state when temporal. On error `out` is left unchanged and
+  // the temporal state is kept (the next good frame continues from the last good one).
+  Status build(const TriMesh& mesh, CutGraph* out, CutGraphStats* stats);
+  void reset();  // forget temporal state
+  const CutGraphOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Checks a cut graph against its mesh: vertex ids, consecutive path vertices share an edge,
+// paths are simple, interior path vertices belong to no other path and are no node, only hole
+// paths use boundary edges (and all of a hole loop's edges), the cut is connected and
+// chi(cut) = 1 - 2*genus - holes (cutting yields one disk). Returns kInternal naming the problem.
+Status validate_cut_graph(const TriMesh& mesh, const MeshTopology& topo, const CutGraph& cut);
+
+// FNV-1a hash of the abstract structure (genus, node kinds/feature ids, path ends, hole flags).
+uint64_t cut_graph_structure_key(const CutGraph& cut);
+
+}  // namespace giv::enc
+
+#endif  // GIV_ENC_CUT_GRAPH_BUILDER_HPP
