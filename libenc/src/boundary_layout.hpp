@@ -1,0 +1,48 @@
+// Placement of the cut disk's boundary on the square: whole grid intervals per path (the same for
+// both mates), the LAYT segment list, square corners made into mesh vertices, and the perimeter
+// coordinate of every boundary vertex.
+#ifndef GIV_ENC_BOUNDARY_LAYOUT_HPP
+#define GIV_ENC_BOUNDARY_LAYOUT_HPP
+
+#include <Eigen/Core>
+#include <cstddef>  // format.h uses size_t without including it
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "cut_open.hpp"
+#include "format.h"
+#include "status.hpp"
+
+namespace giv::enc {
+
+// n_p >= 1 intervals per path, proportional to path_length[p], largest-remainder rounding, with
+// sum_p multiplicity[p] * n_p == perimeter (multiplicity: 2 for mates, 1 for a hole loop).
+// kInvalidArgument if the perimeter is too small for one interval per segment.
+Status allocate_intervals(const std::vector<double>& path_length,
+                          const std::vector<int>& multiplicity, uint32_t perimeter,
+                          std::vector<uint32_t>* intervals);
+
+// Segments in walk order, contiguous from perimeter coordinate 0.
+fmt::TierLayout make_tier_layout(int grid_size, const std::vector<std::pair<int, bool>>& walk,
+                                 const std::vector<uint32_t>& intervals);
+
+// Checks the LAYT validity rules of format.h (tiling, mates, node continuity, ranges).
+Status check_layout(const fmt::Layout& layout);
+
+// Perimeter coordinate (grid intervals, any real in [0, 4(n-1)]) -> square point in grid units.
+Eigen::Vector2d perimeter_point(double s, int n);
+
+// For every tier, makes the four corners mesh vertices: a corner falling strictly inside a boundary
+// edge gets a vertex inserted on that 3D edge (the adjacent face is split). `cut->segments[i]` must
+// correspond to `tier.segments[i]`. Returns the number of vertices inserted.
+int insert_corner_vertices(CutOpenResult* cut, const std::vector<fmt::TierLayout>& tiers);
+
+// Square position (grid units of `tier`) of every boundary vertex, appended as (vertex, uv) in
+// walk order; each boundary vertex occurs once. Cut nodes and corners land exactly on grid points.
+void boundary_positions(const CutOpenResult& cut, const fmt::TierLayout& tier,
+                        std::vector<std::pair<int, Eigen::Vector2d>>* out);
+
+}  // namespace giv::enc
+
+#endif  // GIV_ENC_BOUNDARY_LAYOUT_HPP

@@ -1,0 +1,120 @@
+#include "chart.hpp"
+
+#include <chrono>
+#include <string>
+
+#include "boundary_layout.hpp"
+#include "cut_open.hpp"
+#include "parameterize.hpp"
+#include "resample.hpp"
+
+namespace giv::enc {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A stored allocation is usable if it was made for the same walk and still tiles every tier.
+bool allocation_fits(const BoundaryAllocation& a, uint64_t key,
+                     const std::vector<std::pair<int, bool>>& walk,
+                     const std::vector<int>& multiplicity, const std::vector<int>& grid_sizes) {
+  if (a.structure_key != key || a.walk != walk || a.intervals.size() != grid_sizes.size())
+    return false;
+  for (size_t t = 0; t < grid_sizes.size(); ++t) {
+    if (a.intervals[t].size() != multiplicity.size()) return false;
+    uint64_t sum = 0;
+    for (size_t p = 0; p < multiplicity.size(); ++p) {
+      if (a.intervals[t][p] < 1) return false;
+      sum += uint64_t(multiplicity[p]) * a.intervals[t][p];
+    }
+    if (sum != 4ull * uint64_t(grid_sizes[t] - 1)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions& options,
+                   const BoundaryAllocation* reuse, ChartResult* out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& sizes = options.grid_sizes;
+  if (sizes.empty() || sizes.size() > fmt::kMaxTiers)
+    return Status(StatusCode::kInvalidArgument, "chart_frame: 1 to 8 grid sizes required");
+  for (int n : sizes)
+    if (n < int(fmt::kMinGridSize) || n > int(fmt::kMaxGridSize))
+      return Status(StatusCode::kInvalidArgument, "chart_frame: grid size out of range");
+  if (cut.nodes.size() > 0xFFFF || cut.paths.size() > 0xFFFF || cut.genus < 0 || cut.genus > 255)
+    return Status(StatusCode::kInvalidArgument, "chart_frame: cut graph too large for LAYT");
+
+  ChartResult r;
+  CutOpenResult cr;
+  GIV_RETURN_IF_ERROR(cut_open(mesh, cut, &cr));
+  r.stats.cut_vertices = cr.added_vertices;
+
+  // Walk and per-tier interval allocation (reused when the structure is unchanged).
+  const int np = int(cut.paths.size());
+  std::vector<int> multiplicity(np, 0);
+  BoundaryAllocation& alloc = r.allocation;
+  alloc.structure_key = cut.structure_key;
+  for (const auto& s : cr.segments) {
+    alloc.walk.emplace_back(s.path, s.reversed);
+    ++multiplicity[s.path];
+  }
+  if (reuse && allocation_fits(*reuse, cut.structure_key, alloc.walk, multiplicity, sizes)) {
+    alloc.intervals = reuse->intervals;
+    r.stats.allocation_reused = true;
+  } else {
+    alloc.intervals.resize(sizes.size());
+    for (size_t t = 0; t < sizes.size(); ++t)
+      GIV_RETURN_IF_ERROR(allocate_intervals(cr.path_length, multiplicity,
+                                             4u * uint32_t(sizes[t] - 1), &alloc.intervals[t]));
+  }
+
+  fmt::Layout& layout = r.layout;
+  layout.id = 0;
+  layout.genus = uint8_t(cut.genus);
+  layout.node_count = uint16_t(cut.nodes.size());
+  for (const auto& p : cut.paths)
+    layout.paths.push_back({uint16_t(p.start_node), uint16_t(p.end_node)});
+  for (size_t t = 0; t < sizes.size(); ++t)
+    layout.tiers.push_back(make_tier_layout(sizes[t], alloc.walk, alloc.intervals[t]));
+  GIV_RETURN_IF_ERROR(check_layout(layout));
+
+  // Surgery: square corners become vertices, then no interior edge may join two boundary vertices.
+  r.stats.corner_splits = insert_corner_vertices(&cr, layout.tiers);
+  std::vector<char> on_boundary(cr.mesh.V.size(), 0);
+  for (const auto& s : cr.segments)
+    for (int v : s.verts) on_boundary[v] = 1;
+  r.stats.ear_splits = split_boundary_chords(&cr.mesh, on_boundary);
+  r.stats.seconds_cut = seconds_since(t0);
+
+  const auto t1 = std::chrono::steady_clock::now();
+  std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> boundary(sizes.size());
+  for (size_t t = 0; t < sizes.size(); ++t) boundary_positions(cr, layout.tiers[t], &boundary[t]);
+  ParamOptions po;
+  po.weights = options.weights == ChartOptions::Weights::kTutte ? ParamOptions::Weights::kTutte
+                                                                : ParamOptions::Weights::kMeanValue;
+  po.stretch_iterations = std::max(0, options.stretch_iterations);
+  std::vector<std::vector<Eigen::Vector2d>> uv;
+  ParamStats ps;
+  GIV_RETURN_IF_ERROR(parameterize(cr.mesh, boundary, po, &uv, &ps));
+  r.stats.flipped = ps.flipped;
+  r.stats.zero_area = ps.zero_area;
+  r.stats.stretch_l2 = ps.stretch_l2;
+  r.stats.seconds_param = seconds_since(t1);
+
+  const auto t2 = std::chrono::steady_clock::now();
+  r.images.resize(sizes.size());
+  for (size_t t = 0; t < sizes.size(); ++t) {
+    int unfilled = 0;
+    r.images[t].n = sizes[t];
+    resample_tier(mesh, cut, cr.mesh, uv[t], layout.tiers[t], &r.images[t].xyz, &unfilled);
+    r.stats.unfilled += unfilled;
+  }
+  r.stats.seconds_resample = seconds_since(t2);
+  *out = std::move(r);
+  return Status::ok();
+}
+
+}  // namespace giv::enc

@@ -1,0 +1,61 @@
+// Per-frame charting: cut the mesh open along its cut graph, lay the disk boundary on the square,
+// parameterize the interior and resample every tier's geometry image (METHOD.md sections 3.3-5).
+#ifndef GIV_ENC_CHART_HPP
+#define GIV_ENC_CHART_HPP
+
+#include <cstddef>  // format.h uses size_t without including it
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "cut_graph.hpp"
+#include "format.h"
+#include "mesh.hpp"
+#include "status.hpp"
+
+namespace giv::enc {
+
+struct GeometryImage {
+  int n = 0;
+  std::vector<float> xyz;  // xyz[(y*n + x)*3 + c], every sample filled
+};
+
+struct BoundaryAllocation {  // reused across frames while the cut structure is unchanged
+  uint64_t structure_key = 0;
+  std::vector<std::pair<int, bool>> walk;        // boundary walk from corner 0: (path id, reversed)
+  std::vector<std::vector<uint32_t>> intervals;  // [tier][path] grid intervals
+  bool empty() const { return walk.empty(); }
+};
+
+struct ChartOptions {
+  std::vector<int> grid_sizes = {128};
+  enum class Weights { kMeanValue, kTutte } weights = Weights::kMeanValue;
+  int stretch_iterations = 0;  // optional stretch-reducing reweighting (Yoshizawa et al.)
+};
+
+struct ChartStats {
+  int cut_vertices = 0;  // vertices added by the cut (V' - V)
+  int corner_splits = 0, ear_splits = 0, flipped = 0, zero_area = 0;
+  double stretch_l2 = 0;  // normalized L2 stretch of tier 0
+  bool allocation_reused = false;
+  double seconds_cut = 0, seconds_param = 0, seconds_resample = 0;
+  int unfilled = 0;  // grid samples filled from a neighbour (0 on a valid map), all tiers
+};
+
+struct ChartResult {
+  fmt::Layout layout;  // id = 0 (the caller assigns); genus, node_count, paths, tiers
+  std::vector<GeometryImage> images;  // one per grid size, unquantized float coordinates
+  BoundaryAllocation allocation;      // what was used (pass it back next frame)
+  ChartStats stats;
+};
+
+// Cuts `mesh` open along `cut`, lays the disk boundary on the square, parameterizes the interior,
+// resamples every tier. If `reuse` is non-null and matches (same structure_key and same boundary
+// walk), its interval allocation is used unchanged (this keeps consecutive geometry images
+// aligned).
+Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions& options,
+                   const BoundaryAllocation* reuse, ChartResult* out);
+
+}  // namespace giv::enc
+
+#endif  // GIV_ENC_CHART_HPP

@@ -1,0 +1,54 @@
+// Fixed-boundary linear parameterization of the cut disk onto the square (Tutte or Floater's mean
+// value weights), flip/zero-area counts and Sander's L2 stretch.
+#ifndef GIV_ENC_PARAMETERIZE_HPP
+#define GIV_ENC_PARAMETERIZE_HPP
+
+#include <Eigen/Core>
+#include <utility>
+#include <vector>
+
+#include "cut_open.hpp"
+#include "status.hpp"
+
+namespace giv::enc {
+
+struct ParamOptions {
+  enum class Weights { kMeanValue, kTutte } weights = Weights::kMeanValue;
+  // kAuto: SimplicialLDLT for Tutte (symmetric); for mean value, BiCGSTAB right-preconditioned by
+  // the LDLT factorization of the symmetrized weights (fastest measured; see parameterize_test).
+  enum class Solver {
+    kAuto,
+    kSparseLU,
+    kBiCGSTABILUT,
+    kBiCGSTABLDLT,
+    kLDLT
+  } solver = Solver::kAuto;
+  int stretch_iterations = 0;  // Yoshizawa-Belyaev-Seidel reweighting w_ij /= sigma(v_j)
+  double tolerance = 1e-10;    // relative residual of the iterative solvers
+};
+
+struct ParamStats {
+  int flipped = 0, zero_area = 0;  // summed over tiers, of the returned maps
+  double stretch_l2 = 0;           // normalized L2 stretch (>= 1) of tier 0
+  int iterations = 0;              // iterative-solver iterations, all solves together
+  int solves = 0;                  // factorizations (1 + reweighting iterations)
+};
+
+// Solves for every vertex's square position, once per tier: `boundary[t]` fixes (vertex, uv in grid
+// units) for tier t, every tier fixing the same vertex set; the matrix is factored once and the
+// tiers (u and v) are right-hand sides. Vertices in no face are placed at the origin. uv[t][v] out.
+Status parameterize(const CutMesh& mesh,
+                    const std::vector<std::vector<std::pair<int, Eigen::Vector2d>>>& boundary,
+                    const ParamOptions& options, std::vector<std::vector<Eigen::Vector2d>>* uv,
+                    ParamStats* stats);
+
+// Normalized L2 stretch (Sander et al. 2001) of a map: 1 for an isometry up to scale.
+double l2_stretch(const CutMesh& mesh, const std::vector<Eigen::Vector2d>& uv);
+
+// Signed-area census of a map: faces with 2A < -eps (flipped) and |2A| <= eps (zero area).
+void count_flips(const CutMesh& mesh, const std::vector<Eigen::Vector2d>& uv, int* flipped,
+                 int* zero_area);
+
+}  // namespace giv::enc
+
+#endif  // GIV_ENC_PARAMETERIZE_HPP
