@@ -15,6 +15,13 @@
 #include <cstring>
 #include <limits>
 
+// SSE2 kernels for the two bulk loops (x86-64 baseline); a portable scalar path elsewhere or with
+// -DGIV_NO_SIMD. Both give identical bytes: integer arithmetic, and separate IEEE mul / add.
+#if defined(__SSE2__) && !defined(GIV_NO_SIMD)
+#include <emmintrin.h>
+#define GIV_SSE2 1
+#endif
+
 namespace giv::dec {
 namespace {
 
@@ -408,33 +415,156 @@ inline const T* row_ptr(const Picture& p, int c, uint32_t y) {
                                     size_t(y) * p.stride_bytes[c]);
 }
 
-// 1 when the b-d diagonal is used (D_ac > D_bd). Samples are < 1024, so int32 is exact.
+// 1 when the b-d diagonal is used (D_ac > D_bd). Valid samples are < 1024, so the sums are
+// < 2^22 and 32-bit arithmetic is exact; unsigned so that out-of-range samples (rejected after
+// the fact) cannot overflow.
 template <typename T>
 inline uint32_t choose_bd(const T* const top[3], const T* const bot[3], uint32_t x) {
-  int32_t dac = 0, dbd = 0;
+  uint32_t dac = 0, dbd = 0;
   for (int c = 0; c < 3; ++c) {
-    const int32_t e1 = int32_t(top[c][x]) - int32_t(bot[c][x + 1]);
-    const int32_t e2 = int32_t(top[c][x + 1]) - int32_t(bot[c][x]);
+    const uint32_t e1 = uint32_t(top[c][x]) - uint32_t(bot[c][x + 1]);
+    const uint32_t e2 = uint32_t(top[c][x + 1]) - uint32_t(bot[c][x]);
     dac += e1 * e1;
     dbd += e2 * e2;
   }
   return dac > dbd;
 }
 
-// Two triangles per quad of a run of simple quads; indices are affine along the run.
+#ifdef GIV_SSE2
+// Eight samples widened to 16-bit lanes.
+inline __m128i load8x16(const uint16_t* p) {
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+}
+inline __m128i load8x16(const uint8_t* p) {
+  return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)),
+                           _mm_setzero_si128());
+}
+// Sum over the planes of e_c^2 for 8 lanes: pmaddwd on (X, Y) pairs plus (Z, 0).
+inline void sum_squares(const __m128i e[3], __m128i* lo, __m128i* hi) {
+  const __m128i z = _mm_setzero_si128();
+  const __m128i xy_lo = _mm_unpacklo_epi16(e[0], e[1]), xy_hi = _mm_unpackhi_epi16(e[0], e[1]);
+  const __m128i z_lo = _mm_unpacklo_epi16(e[2], z), z_hi = _mm_unpackhi_epi16(e[2], z);
+  *lo = _mm_add_epi32(_mm_madd_epi16(xy_lo, xy_lo), _mm_madd_epi16(z_lo, z_lo));
+  *hi = _mm_add_epi32(_mm_madd_epi16(xy_hi, xy_hi), _mm_madd_epi16(z_hi, z_hi));
+}
+// Quads x .. x+7 (reads columns x .. x+8): 32-bit lanes all ones where b-d is used. Valid samples
+// give exact 16-bit differences and 32-bit sums; out-of-range ones just wrap (rejected later).
+template <typename T>
+inline void choose_bd8(const T* const top[3], const T* const bot[3], uint32_t x, __m128i* lo,
+                       __m128i* hi) {
+  __m128i e1[3], e2[3];
+  for (int c = 0; c < 3; ++c) {
+    e1[c] = _mm_sub_epi16(load8x16(top[c] + x), load8x16(bot[c] + x + 1));
+    e2[c] = _mm_sub_epi16(load8x16(top[c] + x + 1), load8x16(bot[c] + x));
+  }
+  __m128i ac_lo, ac_hi, bd_lo, bd_hi;
+  sum_squares(e1, &ac_lo, &ac_hi);
+  sum_squares(e2, &bd_lo, &bd_hi);
+  *lo = _mm_cmpgt_epi32(ac_lo, bd_lo);
+  *hi = _mm_cmpgt_epi32(ac_hi, bd_hi);
+}
+// Indices of 4 quads from their masks m (0 / -1). Per pair of quads (ia, id of the first):
+//   [ia, ia+1, id+1+m0, ia-m0] [id+1, id, ia+1, ia+2] [id+2+m1, ia+1-m1, id+2, id+1]
+struct RunIndices {
+  __m128i b0, b1, b2;
+  RunIndices(uint32_t ia, uint32_t id)
+      : b0(_mm_setr_epi32(int(ia), int(ia + 1), int(id + 1), int(ia))),
+        b1(_mm_setr_epi32(int(id + 1), int(id), int(ia + 1), int(ia + 2))),
+        b2(_mm_setr_epi32(int(id + 2), int(ia + 1), int(id + 2), int(id + 1))) {}
+  inline uint32_t* pair(__m128i p, uint32_t* w) {  // p = [m1, m1, m0, m0]
+    const __m128i k0 = _mm_setr_epi32(0, 0, -1, 1), k2 = _mm_setr_epi32(-1, 1, 0, 0);
+    const __m128i two = _mm_set1_epi32(2);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(w), _mm_add_epi32(b0, _mm_and_si128(p, k0)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(w + 4), b1);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(w + 8), _mm_add_epi32(b2, _mm_and_si128(p, k2)));
+    b0 = _mm_add_epi32(b0, two);
+    b1 = _mm_add_epi32(b1, two);
+    b2 = _mm_add_epi32(b2, two);
+    return w + 12;
+  }
+  inline uint32_t* quad4(__m128i m, uint32_t* w) {
+    w = pair(_mm_shuffle_epi32(m, _MM_SHUFFLE(0, 0, 1, 1)), w);
+    return pair(_mm_shuffle_epi32(m, _MM_SHUFFLE(2, 2, 3, 3)), w);
+  }
+};
+#endif
+
+// Two triangles per quad of a run of simple quads; indices are affine along the run:
+// a-c: (ia, ia+1, id+1), (ia, id+1, id); b-d: (ia, ia+1, id), (ia+1, id+1, id).
 template <typename T>
 inline uint32_t* emit_run(const T* const top[3], const T* const bot[3], uint32_t x0,
                           uint32_t count, uint32_t ia, uint32_t id, uint32_t* w) {
-  for (uint32_t i = 0; i < count; ++i, ++ia, ++id, w += 6) {
-    const uint32_t bd = choose_bd<T>(top, bot, x0 + i);
+  uint32_t i = 0;
+#ifdef GIV_SSE2
+  RunIndices ri(ia, id);
+  for (; i + 8 <= count; i += 8) {
+    __m128i lo, hi;
+    choose_bd8<T>(top, bot, x0 + i, &lo, &hi);
+    w = ri.quad4(lo, w);
+    w = ri.quad4(hi, w);
+  }
+  ia += i;
+  id += i;
+#endif
+  for (; i < count; ++i, ++ia, ++id, w += 6) {
+    const uint32_t m = 0u - choose_bd<T>(top, bot, x0 + i);
     w[0] = ia;
     w[1] = ia + 1;
-    w[2] = bd ? id : id + 1;
-    w[3] = bd ? ia + 1 : ia;
+    w[2] = id + 1 + m;
+    w[3] = ia - m;
     w[4] = id + 1;
     w[5] = id;
   }
   return w;
+}
+
+#ifdef GIV_SSE2
+// Four samples per plane -> 12 interleaved floats: origin + float(q) * step (mulps, addps).
+inline void dequantize4(__m128i qx, __m128i qy, __m128i qz, const __m128 o[3], __m128 step,
+                        float* pos) {
+  const __m128 x = _mm_add_ps(o[0], _mm_mul_ps(_mm_cvtepi32_ps(qx), step));
+  const __m128 y = _mm_add_ps(o[1], _mm_mul_ps(_mm_cvtepi32_ps(qy), step));
+  const __m128 z = _mm_add_ps(o[2], _mm_mul_ps(_mm_cvtepi32_ps(qz), step));
+  const __m128 xy_lo = _mm_unpacklo_ps(x, y), xy_hi = _mm_unpackhi_ps(x, y);
+  const __m128 t0 = _mm_shuffle_ps(z, xy_lo, _MM_SHUFFLE(2, 2, 0, 0));   // z0 z0 x1 x1
+  const __m128 t1 = _mm_shuffle_ps(xy_lo, z, _MM_SHUFFLE(1, 1, 3, 3));   // y1 y1 z1 z1
+  const __m128 t2 = _mm_shuffle_ps(z, xy_hi, _MM_SHUFFLE(2, 2, 2, 2));   // z2 z2 x3 x3
+  const __m128 t3 = _mm_shuffle_ps(xy_hi, z, _MM_SHUFFLE(3, 3, 3, 3));   // y3 y3 z3 z3
+  _mm_storeu_ps(pos, _mm_shuffle_ps(xy_lo, t0, _MM_SHUFFLE(2, 0, 1, 0)));      // x0 y0 z0 x1
+  _mm_storeu_ps(pos + 4, _mm_shuffle_ps(t1, xy_hi, _MM_SHUFFLE(1, 0, 2, 0)));  // y1 z1 x2 y2
+  _mm_storeu_ps(pos + 8, _mm_shuffle_ps(t2, t3, _MM_SHUFFLE(2, 0, 2, 0)));     // z2 x3 y3 z3
+}
+#endif
+
+// Dequantizes count consecutive samples into interleaved xyz; returns the OR of the raw samples.
+template <typename T>
+inline uint32_t dequantize_span(const T* const r[3], uint32_t count, const float origin[3],
+                                float step, float* pos) {
+  uint32_t i = 0, any = 0;
+#ifdef GIV_SSE2
+  const __m128 o[3] = {_mm_set1_ps(origin[0]), _mm_set1_ps(origin[1]), _mm_set1_ps(origin[2])};
+  const __m128 st = _mm_set1_ps(step);
+  const __m128i zero = _mm_setzero_si128();
+  __m128i acc = zero;
+  for (; i + 8 <= count; i += 8, pos += 24) {
+    const __m128i qx = load8x16(r[0] + i), qy = load8x16(r[1] + i), qz = load8x16(r[2] + i);
+    acc = _mm_or_si128(acc, _mm_or_si128(qx, _mm_or_si128(qy, qz)));
+    dequantize4(_mm_unpacklo_epi16(qx, zero), _mm_unpacklo_epi16(qy, zero),
+                _mm_unpacklo_epi16(qz, zero), o, st, pos);
+    dequantize4(_mm_unpackhi_epi16(qx, zero), _mm_unpackhi_epi16(qy, zero),
+                _mm_unpackhi_epi16(qz, zero), o, st, pos + 12);
+  }
+  uint16_t lanes[8];
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes), acc);
+  for (uint16_t v : lanes) any |= v;
+#endif
+  for (; i < count; ++i, pos += 3) {
+    for (int c = 0; c < 3; ++c) {
+      any |= r[c][i];
+      pos[c] = origin[c] + float(r[c][i]) * step;
+    }
+  }
+  return any;
 }
 
 void compute_normals(const float* pos, uint32_t vertices, const uint32_t* idx, uint32_t triangles,
@@ -500,17 +630,7 @@ giv_status Reconstructor::run(const Picture& picture, const fmt::FrameRecord& re
       return fail(message, GIV_ERR_CORRUPT, "frame origin not finite");
   if (!std::isfinite(record.extent) || !(record.extent > 0.0f))
     return fail(message, GIV_ERR_CORRUPT, "frame extent not finite and positive");
-  if (bytes == 2) {
-    for (int c = 0; c < 3; ++c) {
-      uint32_t any = 0;
-      for (uint32_t y = 0; y < n_; ++y) {
-        const uint16_t* r = row_ptr<uint16_t>(picture, c, y);
-        for (uint32_t x = 0; x < n_; ++x) any |= r[x];
-      }
-      if (any >> 10) return fail(message, GIV_ERR_CORRUPT, "10-bit sample above 1023");
-    }
-    return run_typed<uint16_t>(picture, record, out, message);
-  }
+  if (bytes == 2) return run_typed<uint16_t>(picture, record, out, message);
   return run_typed<uint8_t>(picture, record, out, message);
 }
 
@@ -595,23 +715,17 @@ giv_status Reconstructor::run_typed(const Picture& picture, const fmt::FrameReco
   if (w != out->indices + size_t(3) * triangles)
     return fail(message, GIV_ERR_INTERNAL, "triangle count mismatch");
 
-  // 3. Positions (overwrites the scratch above), raster order of representatives.
+  // 3. Positions (overwrites the scratch above), raster order of representatives. The OR of
+  // every sample read validates the 10-bit range: each sample belongs to exactly one class.
   const float step = record.extent / float((1u << bit_depth_) - 1);
   float* pos = out->positions;
-  uint32_t next_unref = 0;
+  uint32_t next_unref = 0, any = 0;
   for (const PosOp& op : pos_ops_) {
     if (op.count) {
       const T* r[3] = {row_ptr<T>(picture, 0, op.y) + op.x, row_ptr<T>(picture, 1, op.y) + op.x,
                        row_ptr<T>(picture, 2, op.y) + op.x};
-      for (uint32_t i = 0; i < op.count; ++i, pos += 3) {
-        pos[0] = record.origin[0] + float(r[0][i]) * step;
-        pos[1] = record.origin[1] + float(r[1][i]) * step;
-        pos[2] = record.origin[2] + float(r[2][i]) * step;
-      }
-      continue;
-    }
-    if (next_unref < unref && unref_list[next_unref] == op.x) {
-      ++next_unref;
+      any |= dequantize_span<T>(r, op.count, record.origin, step, pos);
+      pos += size_t(3) * op.count;
       continue;
     }
     const UncertainClass& uc = uncertain_[op.x];
@@ -619,12 +733,21 @@ giv_status Reconstructor::run_typed(const Picture& picture, const fmt::FrameReco
     for (uint32_t i = 0; i < uc.count; ++i) {
       const uint32_t m = class_members_[uc.first + i];
       const uint32_t x = m & 0xFFFF, y = m >> 16;
-      for (int c = 0; c < 3; ++c) sum[c] += row_ptr<T>(picture, c, y)[x];
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t v = row_ptr<T>(picture, c, y)[x];
+        any |= v;
+        sum[c] += v;
+      }
+    }
+    if (next_unref < unref && unref_list[next_unref] == op.x) {
+      ++next_unref;
+      continue;
     }
     for (int c = 0; c < 3; ++c)
       pos[c] = record.origin[c] + float(sum[c]) / float(uc.count) * step;
     pos += 3;
   }
+  if (any >> 10) return fail(message, GIV_ERR_CORRUPT, "10-bit sample above 1023");
   const uint32_t vertices = uint32_t((pos - out->positions) / 3);
   if (vertices != classes_ - unref)
     return fail(message, GIV_ERR_INTERNAL, "vertex count mismatch");

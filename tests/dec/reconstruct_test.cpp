@@ -369,13 +369,17 @@ Mesh reference(const fmt::Layout& layout, const TestPicture& tp, const fmt::Fram
   return m;
 }
 
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * 4) == 0);
+}
+
 void expect_same(const Mesh& a, const Mesh& b, const std::string& what) {
   ASSERT_EQ(a.status, b.status) << what;
   ASSERT_EQ(a.pos.size(), b.pos.size()) << what;
   ASSERT_EQ(a.idx, b.idx) << what;
-  EXPECT_EQ(0, std::memcmp(a.pos.data(), b.pos.data(), a.pos.size() * 4)) << what;
+  EXPECT_TRUE(same_bits(a.pos, b.pos)) << what;
   ASSERT_EQ(a.nrm.size(), b.nrm.size()) << what;
-  EXPECT_EQ(0, std::memcmp(a.nrm.data(), b.nrm.data(), a.nrm.size() * 4)) << what;
+  EXPECT_TRUE(same_bits(a.nrm, b.nrm)) << what;
 }
 
 // Edge statistics of an indexed mesh.
@@ -840,9 +844,9 @@ TEST(Reconstruct, PrepareRejectsInvalidLayouts) {
 
 TEST(Reconstruct, RunDoesNotAllocate) {
   const size_t before_probe = g_news.load();
-  auto* probe = new int(3);
+  void* volatile probe = ::operator new(16);  // a call, not a new-expression: never elided
   const bool counting = g_news.load() != before_probe;
-  delete probe;
+  ::operator delete(probe);
   if (!counting) GTEST_SKIP() << "another operator new replacement is active";
   std::mt19937 rng(3);
   for (uint32_t n : {3u, 17u, 64u}) {
