@@ -1,1 +1,179 @@
-// Placeholder until the adapter owner lands it.
+// giv_dec_avcodec: libavcodec H.264 decoding for GIV access units, and a file-to-meshes loop.
+#include "giv_dec_avcodec.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavutil/frame.h>
+#include <libavutil/log.h>
+#include <libavutil/pixfmt.h>
+}
+
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <new>
+#include <string>
+#include <vector>
+
+struct giv_avc_decoder {
+  AVCodecContext* ctx = nullptr;
+  AVPacket* pkt = nullptr;
+  AVFrame* out = nullptr;          // the frame handed out by the last receive
+  std::deque<AVFrame*> pending;    // frames pulled early because send needed room
+  bool draining = false;
+  bool threads_multi = false;
+
+  ~giv_avc_decoder() {
+    for (AVFrame* f : pending) av_frame_free(&f);
+    av_frame_free(&out);
+    av_packet_free(&pkt);
+    avcodec_free_context(&ctx);
+  }
+};
+
+namespace {
+
+giv_status open_codec(giv_avc_decoder* d, int threads) {
+  const AVCodec* codec = avcodec_find_decoder(AV_CODEC_ID_H264);
+  if (!codec) return GIV_ERR_UNSUPPORTED;
+  d->ctx = avcodec_alloc_context3(codec);
+  d->pkt = av_packet_alloc();
+  d->out = av_frame_alloc();
+  if (!d->ctx || !d->pkt || !d->out) return GIV_ERR_OUT_OF_MEMORY;
+  d->ctx->thread_count = threads > 1 ? threads : 1;
+  d->threads_multi = threads > 1;
+  // Output each picture as soon as it is decoded (GIV streams have no B-frames).
+  d->ctx->flags |= AV_CODEC_FLAG_LOW_DELAY;
+  if (avcodec_open2(d->ctx, codec, nullptr) < 0) return GIV_ERR_UNSUPPORTED;
+  return GIV_OK;
+}
+
+// Moves every frame libavcodec has ready into the pending queue.
+giv_status pull_all(giv_avc_decoder* d) {
+  for (;;) {
+    AVFrame* f = av_frame_alloc();
+    if (!f) return GIV_ERR_OUT_OF_MEMORY;
+    const int r = avcodec_receive_frame(d->ctx, f);
+    if (r < 0) {
+      av_frame_free(&f);
+      if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return GIV_OK;
+      return GIV_ERR_CORRUPT;
+    }
+    d->pending.push_back(f);
+  }
+}
+
+giv_status to_picture(const AVFrame* f, giv_picture* p) {
+  int depth;
+  switch (f->format) {
+    case AV_PIX_FMT_YUV444P:
+    case AV_PIX_FMT_YUVJ444P:
+      depth = 8;
+      break;
+    case AV_PIX_FMT_YUV444P10:  // native endian: 2-byte samples as giv_picture wants
+      depth = 10;
+      break;
+    default:
+      return GIV_ERR_UNSUPPORTED;
+  }
+  std::memset(p, 0, sizeof *p);
+  for (int i = 0; i < 3; ++i) {
+    if (!f->data[i] || f->linesize[i] <= 0) return GIV_ERR_UNSUPPORTED;
+    p->planes[i] = f->data[i];
+    p->stride_bytes[i] = static_cast<size_t>(f->linesize[i]);
+  }
+  p->width = static_cast<uint32_t>(f->width);
+  p->height = static_cast<uint32_t>(f->height);
+  p->bit_depth = static_cast<uint8_t>(depth);
+  return GIV_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
+giv_status giv_avc_create(int threads, giv_avc_decoder** out) {
+  if (!out) return GIV_ERR_INVALID_ARG;
+  *out = nullptr;
+  auto* d = new (std::nothrow) giv_avc_decoder();
+  if (!d) return GIV_ERR_OUT_OF_MEMORY;
+  const giv_status s = open_codec(d, threads);
+  if (s != GIV_OK) {
+    delete d;
+    return s;
+  }
+  *out = d;
+  return GIV_OK;
+}
+
+void giv_avc_destroy(giv_avc_decoder** dec) {
+  if (!dec || !*dec) return;
+  delete *dec;
+  *dec = nullptr;
+}
+
+giv_status giv_avc_send(giv_avc_decoder* d, const uint8_t* data, size_t size, uint32_t frame) {
+  if (!d || !data || size == 0 || size > (1u << 30)) return GIV_ERR_INVALID_ARG;
+  if (d->draining) return GIV_ERR_INVALID_ARG;  // receive until GIV_END_OF_STREAM first
+  if (av_new_packet(d->pkt, static_cast<int>(size)) < 0) return GIV_ERR_OUT_OF_MEMORY;
+  std::memcpy(d->pkt->data, data, size);
+  d->pkt->pts = frame;
+  d->pkt->dts = frame;
+  int r = avcodec_send_packet(d->ctx, d->pkt);
+  if (r == AVERROR(EAGAIN)) {  // output full: park the ready pictures and retry once
+    const giv_status s = pull_all(d);
+    if (s != GIV_OK) {
+      av_packet_unref(d->pkt);
+      return s;
+    }
+    r = avcodec_send_packet(d->ctx, d->pkt);
+  }
+  av_packet_unref(d->pkt);
+  if (r == AVERROR(ENOMEM)) return GIV_ERR_OUT_OF_MEMORY;
+  if (r < 0) return GIV_ERR_CORRUPT;
+  return GIV_OK;
+}
+
+giv_status giv_avc_receive(giv_avc_decoder* d, giv_picture* picture, uint32_t* frame) {
+  if (!d || !picture) return GIV_ERR_INVALID_ARG;
+  av_frame_unref(d->out);
+  if (!d->pending.empty()) {
+    AVFrame* f = d->pending.front();
+    d->pending.pop_front();
+    av_frame_move_ref(d->out, f);
+    av_frame_free(&f);
+  } else {
+    const int r = avcodec_receive_frame(d->ctx, d->out);
+    if (r == AVERROR(EAGAIN)) return GIV_ERR_NEED_MORE_DATA;
+    if (r == AVERROR_EOF) {
+      avcodec_flush_buffers(d->ctx);  // ready for the next stream
+      d->draining = false;
+      return GIV_END_OF_STREAM;
+    }
+    if (r < 0) return GIV_ERR_CORRUPT;
+  }
+  int64_t pts = d->out->pts;
+  if (pts == AV_NOPTS_VALUE) pts = d->out->best_effort_timestamp;
+  if (frame) *frame = pts >= 0 && pts <= int64_t(UINT32_MAX) ? static_cast<uint32_t>(pts) : 0;
+  return to_picture(d->out, picture);
+}
+
+giv_status giv_avc_flush(giv_avc_decoder* d) {
+  if (!d) return GIV_ERR_INVALID_ARG;
+  if (d->draining) return GIV_OK;
+  const int r = avcodec_send_packet(d->ctx, nullptr);
+  if (r < 0 && r != AVERROR_EOF) return GIV_ERR_INTERNAL;
+  d->draining = true;
+  return GIV_OK;
+}
+
+void giv_avc_reset(giv_avc_decoder* d) {
+  if (!d) return;
+  for (AVFrame* f : d->pending) av_frame_free(&f);
+  d->pending.clear();
+  av_frame_unref(d->out);
+  avcodec_flush_buffers(d->ctx);
+  d->draining = false;
+}
+
+}  // extern "C"

@@ -1,1 +1,482 @@
-// Placeholder until the encoder owner lands it.
+// The GIV encoder pipeline: validate -> cut graph -> chart -> segment buffering -> quantization ->
+// H.264 per tier -> container. With threads >= 2 the caller's thread builds cut graphs while a
+// worker charts, quantizes, codes and writes (each stage stays sequential, so output is
+// deterministic).
+// Until the cut-graph builder and chart land in the tree this file compiles to nothing.
+#if __has_include("cut_graph_builder.hpp") && __has_include("chart.hpp")
+#include "giv/encoder.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "chart.hpp"
+#include "cut_graph_builder.hpp"
+#include "h264_encoder.hpp"
+#include "mesh_validate.hpp"
+
+namespace giv {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+bool same_layout(const fmt::Layout& a, const fmt::Layout& b) {
+  if (a.genus != b.genus || a.node_count != b.node_count || a.paths.size() != b.paths.size() ||
+      a.tiers.size() != b.tiers.size()) {
+    return false;
+  }
+  for (size_t i = 0; i < a.paths.size(); ++i) {
+    if (a.paths[i].start_node != b.paths[i].start_node || a.paths[i].end_node != b.paths[i].end_node) {
+      return false;
+    }
+  }
+  for (size_t t = 0; t < a.tiers.size(); ++t) {
+    const auto& x = a.tiers[t];
+    const auto& y = b.tiers[t];
+    if (x.grid_size != y.grid_size || x.segments.size() != y.segments.size()) return false;
+    for (size_t s = 0; s < x.segments.size(); ++s) {
+      const auto& p = x.segments[s];
+      const auto& q = y.segments[s];
+      if (p.start != q.start || p.length != q.length || p.path != q.path ||
+          p.reversed != q.reversed) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+Status with_context(const Status& s, int frame, const std::string& name, const char* stage) {
+  if (s.is_ok()) return s;
+  return Status(s.code(), "frame " + std::to_string(frame) + " (" + name + "): " + stage + ": " +
+                              s.message());
+}
+
+// Mean squared difference of two same-size images per coordinate, in units of 1/255 of the larger
+// bounding-box side of the two.
+double temporal_mse_8bit(const enc::GeometryImage& a, const enc::GeometryImage& b) {
+  if (a.xyz.size() != b.xyz.size() || a.xyz.empty()) return -1;
+  float lo[3], hi[3];
+  for (int c = 0; c < 3; ++c) {
+    lo[c] = std::numeric_limits<float>::max();
+    hi[c] = std::numeric_limits<float>::lowest();
+  }
+  for (const auto* im : {&a, &b}) {
+    for (size_t i = 0; i < im->xyz.size(); ++i) {
+      const int c = int(i % 3);
+      lo[c] = std::min(lo[c], im->xyz[i]);
+      hi[c] = std::max(hi[c], im->xyz[i]);
+    }
+  }
+  const double side = std::max({double(hi[0]) - lo[0], double(hi[1]) - lo[1], double(hi[2]) - lo[2]});
+  if (!(side > 0)) return 0;
+  const double step = side / 255.0;
+  double s = 0;
+  for (size_t i = 0; i < a.xyz.size(); ++i) {
+    const double d = (double(a.xyz[i]) - b.xyz[i]) / step;
+    s += d * d;
+  }
+  return s / double(a.xyz.size());
+}
+
+// One frame handed from the cut-graph stage to the chart stage.
+struct Job {
+  int frame = 0;
+  std::string name;
+  enc::TriMesh mesh;
+  enc::CutGraph cut;
+  FrameStats stats;
+};
+
+}  // namespace
+
+struct Encoder::Impl {
+  EncoderOptions opt;
+  writer::ContainerWriter writer;
+  Clock::time_point t_start = Clock::now();
+  EncoderSummary summary;
+
+  // Cut-graph stage (caller's thread).
+  std::unique_ptr<enc::CutGraphBuilder> builder;
+  int next_frame = 0;
+
+  // Chart stage (worker thread, or the caller's thread when threads == 1).
+  enc::ChartOptions chart_options;
+  enc::BoundaryAllocation allocation;
+  bool have_allocation = false;
+  std::optional<enc::GeometryImage> prev_tier0;
+  // The open segment.
+  fmt::Layout seg_layout;
+  std::vector<std::vector<enc::GeometryImage>> seg_images;  // [frame][tier]
+  int seg_first_frame = 0;
+  fmt::Layout last_layout;
+  bool have_last_layout = false;
+  uint32_t next_layout_id = 0;
+
+  // Worker plumbing.
+  std::thread worker;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<Job> queue;  // at most one waiting job: memory stays bounded
+  bool closing = false;
+  Status error;  // first failure (sticky)
+  bool finished = false;
+
+  Impl(const EncoderOptions& o, writer::ContainerWriter::Sink sink,
+       writer::ContainerWriter::Patch patch)
+      : opt(o), writer(std::move(sink), std::move(patch)) {}
+
+  ~Impl() { stop_worker(); }
+
+  Status sticky() {
+    std::lock_guard<std::mutex> l(mu);
+    return error;
+  }
+  void set_error(const Status& s) {
+    std::lock_guard<std::mutex> l(mu);
+    if (error.is_ok()) error = s;
+    cv.notify_all();
+  }
+
+  void start_worker() {
+    worker = std::thread([this] {
+      for (;;) {
+        Job job;
+        {
+          std::unique_lock<std::mutex> l(mu);
+          cv.wait(l, [this] { return closing || !queue.empty(); });
+          if (queue.empty()) return;
+          job = std::move(queue.front());
+          queue.pop_front();
+          cv.notify_all();
+          if (!error.is_ok()) continue;  // drop work after a failure
+        }
+        const Status s = chart_stage(std::move(job));
+        if (!s.is_ok()) set_error(s);
+      }
+    });
+  }
+
+  void stop_worker() {
+    if (!worker.joinable()) return;
+    {
+      std::lock_guard<std::mutex> l(mu);
+      closing = true;
+    }
+    cv.notify_all();
+    worker.join();
+  }
+
+  Status submit(Job job) {
+    if (!worker.joinable()) return chart_stage(std::move(job));
+    std::unique_lock<std::mutex> l(mu);
+    cv.wait(l, [this] { return queue.empty() || !error.is_ok(); });
+    if (!error.is_ok()) return error;
+    queue.push_back(std::move(job));
+    cv.notify_all();
+    return Status::ok();
+  }
+
+  Status chart_stage(Job job) {
+    const Clock::time_point t0 = Clock::now();
+    enc::ChartResult chart;
+    const bool reuse = opt.temporal && have_allocation &&
+                       allocation.structure_key == job.cut.structure_key;
+    GIV_RETURN_IF_ERROR(with_context(
+        enc::chart_frame(job.mesh, job.cut, chart_options, reuse ? &allocation : nullptr, &chart),
+        job.frame, job.name, "chart"));
+    if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {
+      return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) +
+                                               ": chart returned the wrong number of tiers");
+    }
+    for (size_t t = 0; t < opt.tiers.size(); ++t) {
+      const size_t n = size_t(opt.tiers[t]);
+      if (chart.images[t].n != opt.tiers[t] || chart.images[t].xyz.size() != n * n * 3) {
+        return Status(StatusCode::kInternal, "chart image of the wrong size");
+      }
+      for (float v : chart.images[t].xyz) {
+        if (!std::isfinite(v)) {
+          return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) + " (" +
+                                                   job.name + "): non-finite geometry image sample");
+        }
+      }
+    }
+    if (opt.temporal) {
+      allocation = chart.allocation;
+      have_allocation = true;
+    }
+    job.stats.seconds_chart = since(t0);
+    job.stats.stretch = chart.stats.stretch_l2;
+    job.stats.temporal_mse_8bit = prev_tier0 ? temporal_mse_8bit(chart.images[0], *prev_tier0) : -1;
+    prev_tier0 = chart.images[0];
+    summary.seconds_chart += job.stats.seconds_chart;
+
+    // Segment boundaries: gop reached or a different layout.
+    const bool layout_differs = !seg_images.empty() && !same_layout(chart.layout, seg_layout);
+    if (!seg_images.empty() && (int(seg_images.size()) >= opt.gop || layout_differs)) {
+      GIV_RETURN_IF_ERROR(flush_segment());
+    }
+    if (seg_images.empty()) {
+      seg_first_frame = job.frame;
+      if (!have_last_layout || !same_layout(chart.layout, last_layout)) {
+        last_layout = chart.layout;
+        last_layout.id = next_layout_id++;
+        have_last_layout = true;
+        job.stats.new_layout = true;
+        ++summary.layouts;
+      }
+      seg_layout = last_layout;
+    }
+    seg_images.push_back(std::move(chart.images));
+    job.stats.seconds_total += job.stats.seconds_chart;
+    if (opt.progress) opt.progress(job.stats);
+    return Status::ok();
+  }
+
+  // Quantizes the open segment with one origin/extent, codes every tier, writes the segment.
+  Status flush_segment() {
+    if (seg_images.empty()) return Status::ok();
+    const Clock::time_point t0 = Clock::now();
+    const int frames = int(seg_images.size());
+    float lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::numeric_limits<float>::max();
+      hi[c] = std::numeric_limits<float>::lowest();
+    }
+    for (const auto& fr : seg_images) {
+      for (const auto& im : fr) {
+        for (size_t i = 0; i < im.xyz.size(); i += 3) {
+          for (int c = 0; c < 3; ++c) {
+            lo[c] = std::min(lo[c], im.xyz[i + c]);
+            hi[c] = std::max(hi[c], im.xyz[i + c]);
+          }
+        }
+      }
+    }
+    const double side =
+        std::max({double(hi[0]) - lo[0], double(hi[1]) - lo[1], double(hi[2]) - lo[2]});
+    float extent = float(side);
+    if (double(extent) < side) extent = std::nextafter(extent, std::numeric_limits<float>::max());
+    if (!(extent > 0) || !std::isfinite(extent)) extent = 1.0f;
+    const int bits = opt.bit_depth;
+    const int qmax = (1 << bits) - 1;
+    const float step = extent / float(qmax);  // exactly as the decoder computes it
+
+    // Quantize: per sample the q whose float reconstruction origin + float(q) * step is closest.
+    auto quantize = [&](float p, float origin) -> uint16_t {
+      const double guess = (double(p) - double(origin)) / double(step);
+      long q0 = std::lround(guess);
+      long best = std::clamp<long>(q0, 0, qmax);
+      float best_err = std::fabs((origin + float(best) * step) - p);
+      for (long q = q0 - 1; q <= q0 + 1; q += 2) {
+        if (q < 0 || q > qmax) continue;
+        const float prod = float(q) * step;  // separate rounding steps, as in the decoder
+        const float err = std::fabs((origin + prod) - p);
+        if (err < best_err) {
+          best_err = err;
+          best = q;
+        }
+      }
+      return uint16_t(best);
+    };
+
+    writer::SegmentData seg;
+    seg.header.frame_count = uint32_t(frames);
+    seg.header.layout_id = seg_layout.id;
+    seg.layout = seg_layout;
+    fmt::FrameRecord rec;
+    rec.layout_id = seg_layout.id;
+    rec.origin[0] = lo[0];
+    rec.origin[1] = lo[1];
+    rec.origin[2] = lo[2];
+    rec.extent = extent;
+    seg.records.assign(size_t(frames), rec);
+    seg.access_units.resize(opt.tiers.size());
+    seg.idr.resize(opt.tiers.size());
+
+    enc::H264Options h;
+    h.bit_depth = bits;
+    h.rate = opt.rate == EncoderOptions::Rate::kQp    ? enc::H264Options::Rate::kQp
+             : opt.rate == EncoderOptions::Rate::kCrf ? enc::H264Options::Rate::kCrf
+                                                      : enc::H264Options::Rate::kBitrate;
+    h.qp = opt.qp;
+    h.crf = opt.crf;
+    h.bitrate_kbps = opt.bitrate_kbps;
+    h.lossless = opt.lossless;
+    h.preset = opt.preset;
+    h.fps_num = int(opt.fps_num);
+    h.fps_den = int(opt.fps_den);
+    h.threads = 1;
+    for (size_t t = 0; t < opt.tiers.size(); ++t) {
+      const int n = opt.tiers[t];
+      std::vector<enc::PlanarImage> planes(static_cast<size_t>(frames));
+      std::vector<const enc::PlanarImage*> ptrs;
+      for (int f = 0; f < frames; ++f) {
+        enc::PlanarImage& pi = planes[size_t(f)];
+        pi.width = pi.height = n;
+        const auto& xyz = seg_images[size_t(f)][t].xyz;
+        for (int c = 0; c < 3; ++c) {
+          pi.plane[c].resize(size_t(n) * n);
+          for (size_t i = 0; i < size_t(n) * n; ++i) pi.plane[c][i] = quantize(xyz[i * 3 + c], lo[c]);
+        }
+        ptrs.push_back(&pi);
+      }
+      h.width = h.height = n;
+      std::vector<enc::AccessUnit> aus;
+      GIV_RETURN_IF_ERROR(enc::encode_gop(h, ptrs, &aus));
+      for (auto& au : aus) {
+        seg.idr[t].push_back(au.idr ? 1 : 0);
+        seg.access_units[t].push_back(std::move(au.bytes));
+      }
+    }
+    if (!writer.write_segment(seg)) {
+      return Status(StatusCode::kIoError, "writing segment at frame " +
+                                              std::to_string(seg_first_frame) + ": " +
+                                              writer.error());
+    }
+    ++summary.segments;
+    summary.seconds_video += since(t0);
+    seg_images.clear();
+    return Status::ok();
+  }
+};
+
+Encoder::Encoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Encoder::~Encoder() = default;
+
+StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink sink, Patch patch) {
+  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, "encoder: " + m); };
+  if (o.tiers.empty() || o.tiers.size() > fmt::kMaxTiers) return bad("1 to 8 tiers");
+  for (int n : o.tiers) {
+    if (n < int(fmt::kMinGridSize) || n > int(fmt::kMaxGridSize)) {
+      return bad("tier grid size " + std::to_string(n) + " outside [3, 4096]");
+    }
+  }
+  if (o.bit_depth != 8 && o.bit_depth != 10) return bad("bit depth must be 8 or 10");
+  if (o.gop < 1) return bad("gop must be >= 1");
+  if (o.fps_num == 0 || o.fps_den == 0) return bad("fps must be positive");
+  if (!o.lossless) {
+    if (o.rate == EncoderOptions::Rate::kQp && (o.qp < 0 || o.qp > 51)) return bad("qp in [0, 51]");
+    if (o.rate == EncoderOptions::Rate::kCrf && !(o.crf >= 0 && o.crf <= 51)) return bad("crf in [0, 51]");
+    if (o.rate == EncoderOptions::Rate::kBitrate && o.bitrate_kbps <= 0) return bad("bitrate > 0");
+  }
+  if (!sink) return bad("no sink");
+  {  // Fail early on an unusable x264 configuration (preset name, bit depth).
+    enc::H264Options h;
+    h.width = h.height = o.tiers[0];
+    h.bit_depth = o.bit_depth;
+    h.preset = o.preset;
+    auto probe = enc::H264Encoder::create(h);
+    if (!probe.is_ok()) return probe.status();
+  }
+
+  auto impl = std::make_unique<Impl>(o, std::move(sink), std::move(patch));
+  enc::CutGraphOptions cg;
+  cg.temporal = o.temporal;
+  cg.threads = std::max(1, o.threads);
+  impl->builder = std::make_unique<enc::CutGraphBuilder>(cg);
+  impl->chart_options.grid_sizes = o.tiers;
+
+  fmt::SequenceHeader seq;
+  seq.fps_num = o.fps_num;
+  seq.fps_den = o.fps_den;
+  seq.frame_count = o.frame_count_hint > 0 ? o.frame_count_hint : fmt::kUnknownCount;
+  for (int n : o.tiers) {
+    fmt::TierInfo ti;
+    ti.grid_size = uint16_t(n);
+    ti.bit_depth = uint8_t(o.bit_depth);
+    seq.tiers.push_back(ti);
+  }
+  if (!impl->writer.begin(seq)) {
+    return Status(StatusCode::kIoError, "encoder: writing the header: " + impl->writer.error());
+  }
+  impl->summary.tier_bytes.assign(o.tiers.size(), 0);
+  if (o.threads >= 2) impl->start_worker();
+  return std::unique_ptr<Encoder>(new Encoder(std::move(impl)));
+}
+
+Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_name) {
+  Impl& m = *impl_;
+  GIV_RETURN_IF_ERROR(m.sticky());
+  if (m.finished) return Status(StatusCode::kInvalidArgument, "encoder: add_frame after finish");
+  const Clock::time_point t0 = Clock::now();
+  Job job;
+  job.frame = m.next_frame;
+  job.name = source_name;
+  enc::ValidationOptions vo;
+  vo.keep_largest_component = m.opt.largest_component;
+  enc::ValidationReport report;
+  Status s = enc::validate_mesh(mesh, source_name, vo, &job.mesh, &report);
+  if (!s.is_ok()) {
+    s = Status(s.code(), "frame " + std::to_string(job.frame) + ": " + s.message());
+    m.set_error(s);
+    return s;
+  }
+  for (const auto& w : report.warnings) job.stats.warnings += (job.stats.warnings.empty() ? "" : "; ") + w;
+
+  const Clock::time_point t1 = Clock::now();
+  if (!m.opt.temporal) m.builder->reset();  // baseline: every frame cut from scratch
+  enc::CutGraphStats cgs;
+  s = with_context(m.builder->build(job.mesh, &job.cut, &cgs), job.frame, source_name, "cut graph");
+  if (!s.is_ok()) {
+    m.set_error(s);
+    return s;
+  }
+  const double t_cut = since(t1);
+  FrameStats& st = job.stats;
+  st.frame = job.frame;
+  st.source_name = source_name;
+  st.vertices = int(job.mesh.V.size());
+  st.faces = int(job.mesh.F.size());
+  for (const auto& n : job.cut.nodes) st.extremities += n.kind == 1;
+  for (const auto& p : job.cut.paths) {
+    for (size_t i = 1; i < p.vertices.size(); ++i) {
+      st.cut_length += (job.mesh.V[size_t(p.vertices[i])] - job.mesh.V[size_t(p.vertices[i - 1])]).norm();
+    }
+  }
+  st.seconds_features = cgs.seconds_mu + cgs.seconds_features + cgs.seconds_match;
+  st.seconds_cut_graph = std::max(0.0, t_cut - st.seconds_features);
+  st.seconds_total = since(t0);
+  m.summary.seconds_features += t_cut;
+  ++m.next_frame;
+  s = m.submit(std::move(job));
+  if (!s.is_ok()) m.set_error(s);
+  return s;
+}
+
+Status Encoder::finish() {
+  Impl& m = *impl_;
+  if (m.finished) return m.sticky();
+  m.finished = true;
+  m.stop_worker();
+  GIV_RETURN_IF_ERROR(m.sticky());
+  Status s = m.flush_segment();
+  if (s.is_ok() && !m.writer.finish(true)) {
+    s = Status(StatusCode::kIoError, "encoder: finishing the file: " + m.writer.error());
+  }
+  if (!s.is_ok()) {
+    m.set_error(s);
+    return s;
+  }
+  m.summary.frames = m.next_frame;
+  m.summary.total_bytes = m.writer.bytes_written();
+  const auto& tb = m.writer.tier_bytes();
+  for (size_t t = 0; t < tb.size() && t < m.summary.tier_bytes.size(); ++t) m.summary.tier_bytes[t] = tb[t];
+  m.summary.seconds = since(m.t_start);
+  return Status::ok();
+}
+
+const EncoderSummary& Encoder::summary() const { return impl_->summary; }
+
+}  // namespace giv
+
+#endif  // __has_include("cut_graph_builder.hpp")

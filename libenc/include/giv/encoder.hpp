@@ -1,0 +1,101 @@
+// GIV encoder: public API. Frames (closed triangle meshes whose connectivity may change every frame)
+// go in one at a time; a GIV file comes out through a byte sink. Per frame: validation -> invariant
+// cut graph -> cut open and map to the square -> an N x N geometry image per tier. Frames are
+// grouped into segments (at most `gop` frames sharing one boundary layout); each segment is
+// quantized with one origin/extent and coded as one closed H.264 4:4:4 GOP per tier.
+//
+// Deterministic: the same frames and options give a byte-identical file, whatever `threads` is.
+#ifndef GIV_ENCODER_HPP
+#define GIV_ENCODER_HPP
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+// libenc's internal headers are not on consumers' include path: reach them relative to this file.
+#include "../../src/mesh.hpp"
+#include "../../src/status.hpp"
+#include "../../src/writer/container_writer.hpp"
+
+namespace giv {
+
+// Per-frame report (progress callback, in frame order).
+struct FrameStats {
+  int frame = 0;
+  int vertices = 0, faces = 0;  // of the validated input mesh
+  int extremities = 0;          // cut-graph nodes of kind "extremity"
+  double cut_length = 0;        // total 3D length of the cut paths
+  double stretch = 0;           // parameterization stretch reported by the chart (tier 0)
+  bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
+  double seconds_features = 0, seconds_cut_graph = 0, seconds_chart = 0, seconds_total = 0;
+  // MSE between this frame's tier-0 geometry image and the previous frame's, per coordinate, in
+  // 8-bit pixel units (the step is the larger frame's bounding-box side / 255); -1 for frame 0.
+  double temporal_mse_8bit = -1;
+  std::string source_name;
+  std::string warnings;  // validation warnings (repairs, dropped components), "" if none
+};
+
+struct EncoderOptions {
+  std::vector<int> tiers = {256, 128, 64};  // grid size N per tier, tier 0 first (3..4096)
+  int bit_depth = 10;                       // 10 (yuv444p10le) or 8 (yuv444p; previews)
+  enum class Rate { kQp, kCrf, kBitrate };
+  Rate rate = Rate::kQp;
+  int qp = 20;                 // kQp, 0..51
+  double crf = 20;             // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
+  int bitrate_kbps = 0;        // kBitrate: average bitrate per tier
+  bool lossless = false;       // qp 0: the geometry images are coded bit-exactly
+  int gop = 30;                // frames per segment (IDR in every tier at every segment start and
+                               // every layout change)
+  bool temporal = true;        // false = baseline: fresh cut and layout every frame (GIS baseline)
+  bool largest_component = false;  // keep only the largest component of each frame
+  uint32_t fps_num = 30, fps_den = 1;
+  int threads = 2;             // 1: everything on the caller's thread; >= 2: a worker thread
+                               // charts and codes frame t while the caller's thread builds the
+                               // cut graph of frame t+1. x264 always runs single-threaded.
+  std::string preset = "medium";  // x264 preset
+  uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
+                                  // (else it is patched at finish() if a patch callback exists)
+  std::function<void(const FrameStats&)> progress;  // called from the charting thread
+};
+
+struct EncoderSummary {
+  int frames = 0;
+  int segments = 0;
+  int layouts = 0;                     // distinct boundary layouts
+  std::vector<uint64_t> tier_bytes;    // H.264 bytes per tier
+  uint64_t total_bytes = 0;            // whole file
+  double seconds = 0;                  // wall time from create() to finish()
+  double seconds_features = 0, seconds_chart = 0, seconds_video = 0;  // summed per stage
+};
+
+class Encoder {
+ public:
+  using Sink = writer::ContainerWriter::Sink;
+  using Patch = writer::ContainerWriter::Patch;
+
+  // Checks the options and starts the file (file header and sequence header go to sink).
+  static StatusOr<std::unique_ptr<Encoder>> create(const EncoderOptions& options, Sink sink,
+                                                   Patch patch = nullptr);
+  ~Encoder();
+  Encoder(const Encoder&) = delete;
+  Encoder& operator=(const Encoder&) = delete;
+
+  // Encodes the next frame. source_name names it in messages (usually the file path). Errors are
+  // sticky: after a failure every later call returns it.
+  Status add_frame(const enc::TriMesh& mesh, const std::string& source_name);
+  // Codes the pending segment, writes the index and closes the file.
+  Status finish();
+
+  const EncoderSummary& summary() const;
+
+ private:
+  struct Impl;
+  explicit Encoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace giv
+
+#endif  // GIV_ENCODER_HPP

@@ -1,0 +1,341 @@
+// End-to-end: synthetic closed mesh sequence -> giv::Encoder -> GIV bytes -> libdec + adapter ->
+// meshes. Needs the libavcodec adapter for decoding.
+#if __has_include("cut_graph_builder.hpp") && __has_include("chart.hpp")
+#include "giv/encoder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "h264_encoder.hpp"
+#include "mesh_topology.hpp"
+#include "writer/container_writer.hpp"
+
+#ifdef GIV_HAVE_AVCODEC_ADAPTER
+#include "giv_dec_avcodec.h"
+#endif
+
+namespace giv {
+namespace {
+
+using enc::TriMesh;
+
+// Icosphere with `levels` subdivisions.
+TriMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  TriMesh m;
+  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (auto& v : m.V) v.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      m.V.push_back((m.V[a] + m.V[b]).normalized());
+      return mid[key] = int(m.V.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> f2;
+    for (const auto& f : m.F) {
+      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
+      f2.push_back({f[0], a, c});
+      f2.push_back({f[1], b, a});
+      f2.push_back({f[2], c, b});
+      f2.push_back({a, b, c});
+    }
+    m.F = std::move(f2);
+  }
+  return m;
+}
+
+// Frame t: a sphere with four animated protrusions ("head, arms, leg"), its sampling re-oriented
+// by a per-frame random rotation so that the connectivity differs from frame to frame.
+TriMesh synthetic_frame(int t) {
+  static const TriMesh base = icosphere(3);
+  std::mt19937 rng(1234u + 31u * t);
+  std::normal_distribution<double> g(0, 1);
+  Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+  q.normalize();
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  const double ph = 0.15 * t;
+  const Eigen::Vector3d dirs[4] = {
+      Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(std::cos(ph), -0.2, std::sin(ph)).normalized(),
+      Eigen::Vector3d(-1, -0.1 + 0.2 * std::sin(ph), 0.1).normalized(),
+      Eigen::Vector3d(0.2, -1, 0.3 * std::cos(ph)).normalized()};
+  const double len[4] = {0.5, 0.8 + 0.2 * std::sin(ph), 0.7, 0.6};
+  TriMesh m = base;
+  for (auto& v : m.V) {
+    const Eigen::Vector3d p = R * v;
+    double r = 1;
+    for (int k = 0; k < 4; ++k) {
+      const double c = p.dot(dirs[k]);
+      r += len[k] * std::exp(-(1 - c) * 12.0);
+    }
+    v = p * r + Eigen::Vector3d(0.02 * t, 0, 0);
+  }
+  return m;
+}
+
+struct Encoded {
+  std::vector<uint8_t> bytes;
+  std::vector<FrameStats> stats;
+  EncoderSummary summary;
+};
+
+Encoded encode(const EncoderOptions& base, int frames) {
+  Encoded e;
+  EncoderOptions o = base;
+  o.progress = [&](const FrameStats& s) { e.stats.push_back(s); };
+  auto enc = Encoder::create(o, writer::vector_sink(&e.bytes), writer::vector_patch(&e.bytes));
+  EXPECT_TRUE(enc.is_ok()) << enc.status().message();
+  if (!enc.is_ok()) return e;
+  for (int t = 0; t < frames; ++t) {
+    const Status s = enc.value()->add_frame(synthetic_frame(t), "synthetic_" + std::to_string(t));
+    EXPECT_TRUE(s.is_ok()) << s.message();
+    if (!s.is_ok()) return e;
+  }
+  const Status s = enc.value()->finish();
+  EXPECT_TRUE(s.is_ok()) << s.message();
+  e.summary = enc.value()->summary();
+  return e;
+}
+
+EncoderOptions small_options() {
+  EncoderOptions o;
+  o.tiers = {64, 32};
+  o.gop = 4;
+  o.qp = 12;
+  o.preset = "fast";
+  return o;
+}
+
+// Squared distance from p to triangle abc.
+double point_triangle_dist2(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).squaredNorm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).squaredNorm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).squaredNorm();
+  }
+  const double denom = 1 / (va + vb + vc);
+  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
+}
+
+TEST(Encoder, RejectsBadOptions) {
+  std::vector<uint8_t> bytes;
+  EncoderOptions o;
+  o.tiers = {};
+  EXPECT_EQ(Encoder::create(o, writer::vector_sink(&bytes)).status().code(),
+            StatusCode::kInvalidArgument);
+  o.tiers = {2};
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.tiers = {64};
+  o.bit_depth = 12;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.bit_depth = 10;
+  o.gop = 0;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.gop = 30;
+  o.preset = "warp-speed";
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+}
+
+TEST(Encoder, BadFrameNamesTheSource) {
+  std::vector<uint8_t> bytes;
+  EncoderOptions o = small_options();
+  auto enc = Encoder::create(o, writer::vector_sink(&bytes));
+  ASSERT_TRUE(enc.is_ok());
+  TriMesh m = synthetic_frame(0);
+  m.V[3][1] = std::nan("");
+  const Status s = enc.value()->add_frame(m, "broken_frame.ply");
+  EXPECT_EQ(s.code(), StatusCode::kBadMesh);
+  EXPECT_NE(s.message().find("broken_frame.ply"), std::string::npos) << s.message();
+  // Sticky.
+  EXPECT_FALSE(enc.value()->add_frame(synthetic_frame(1), "ok.ply").is_ok());
+  TriMesh two = synthetic_frame(0);
+  TriMesh other = synthetic_frame(1);
+  const int off = int(two.V.size());
+  for (auto& v : other.V) two.V.push_back(v + Eigen::Vector3d(10, 0, 0));
+  for (auto f : other.F) two.F.push_back({f[0] + off, f[1] + off, f[2] + off});
+  auto enc2 = Encoder::create(o, writer::vector_sink(&bytes));
+  ASSERT_TRUE(enc2.is_ok());
+  const Status s2 = enc2.value()->add_frame(two, "two_pieces.ply");
+  EXPECT_NE(s2.message().find("2 components"), std::string::npos) << s2.message();
+}
+
+TEST(Encoder, Deterministic) {
+  EncoderOptions o = small_options();
+  const Encoded a = encode(o, 6);
+  const Encoded b = encode(o, 6);
+  ASSERT_FALSE(a.bytes.empty());
+  EXPECT_EQ(a.bytes, b.bytes);
+  o.threads = 1;  // the worker thread changes nothing in the output
+  const Encoded c = encode(o, 6);
+  EXPECT_EQ(a.bytes, c.bytes);
+  EXPECT_EQ(a.summary.frames, 6);
+  EXPECT_EQ(a.summary.total_bytes, a.bytes.size());
+  ASSERT_EQ(a.summary.tier_bytes.size(), 2u);
+  EXPECT_GT(a.summary.tier_bytes[0], a.summary.tier_bytes[1]);
+  ASSERT_EQ(a.stats.size(), 6u);
+  for (int t = 0; t < 6; ++t) EXPECT_EQ(a.stats[t].frame, t);
+  EXPECT_TRUE(a.stats[0].new_layout);
+  EXPECT_LT(a.stats[0].temporal_mse_8bit, 0);
+  EXPECT_GE(a.stats[1].temporal_mse_8bit, 0);
+}
+
+#ifdef GIV_HAVE_AVCODEC_ADAPTER
+
+struct Decoded {
+  std::vector<TriMesh> meshes;
+  std::vector<uint32_t> frames;
+};
+
+Decoded decode(const std::vector<uint8_t>& bytes, uint32_t tier) {
+  Decoded d;
+  giv_avc_file* f = nullptr;
+  const giv_status s = giv_avc_file_open_memory(bytes.data(), bytes.size(), tier, nullptr, &f);
+  EXPECT_EQ(s, GIV_OK) << giv_avc_open_error();
+  if (s != GIV_OK) return d;
+  for (;;) {
+    giv_avc_mesh m;
+    const giv_status r = giv_avc_file_next(f, &m);
+    if (r == GIV_END_OF_STREAM) break;
+    EXPECT_EQ(r, GIV_OK) << giv_avc_file_error(f);
+    if (r != GIV_OK) break;
+    TriMesh t;
+    for (uint32_t i = 0; i < m.vertex_count; ++i) {
+      t.V.emplace_back(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+    }
+    for (uint32_t i = 0; i < m.triangle_count; ++i) {
+      t.F.push_back({int(m.indices[3 * i]), int(m.indices[3 * i + 1]), int(m.indices[3 * i + 2])});
+    }
+    d.meshes.push_back(std::move(t));
+    d.frames.push_back(m.frame);
+  }
+  giv_avc_file_close(&f);
+  return d;
+}
+
+// Largest and mean distance from the decoded vertices to the input surface, relative to the
+// input's bounding-box diagonal.
+std::pair<double, double> distance_to_input(const TriMesh& out, const TriMesh& in) {
+  Eigen::Vector3d lo = in.V[0], hi = in.V[0];
+  for (const auto& v : in.V) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double diag = (hi - lo).norm();
+  double worst = 0, sum = 0;
+  for (const auto& p : out.V) {
+    double best = 1e300;
+    for (const auto& f : in.F) best = std::min(best, point_triangle_dist2(p, in.V[f[0]], in.V[f[1]], in.V[f[2]]));
+    worst = std::max(worst, std::sqrt(best));
+    sum += std::sqrt(best);
+  }
+  return {worst / diag, sum / out.V.size() / diag};
+}
+
+void expect_watertight(const TriMesh& m, int frame) {
+  enc::MeshTopology topo;
+  ASSERT_TRUE(enc::build_topology(m, &topo).is_ok());
+  EXPECT_EQ(topo.boundary_edges.size(), 0u) << "frame " << frame;
+  EXPECT_EQ(topo.euler(), 2) << "frame " << frame;
+  EXPECT_EQ(topo.components.size(), 1u) << "frame " << frame;
+  EXPECT_TRUE(topo.is_manifold()) << "frame " << frame;
+}
+
+TEST(Encoder, EndToEndWatertightAndClose) {
+  EncoderOptions o = small_options();
+  o.lossless = true;
+  const int frames = 9;
+  const Encoded e = encode(o, frames);
+  ASSERT_FALSE(e.bytes.empty());
+  EXPECT_GE(e.summary.segments, 3);  // gop 4 over 9 frames
+  for (uint32_t tier = 0; tier < 2; ++tier) {
+    const Decoded d = decode(e.bytes, tier);
+    ASSERT_EQ(d.meshes.size(), size_t(frames)) << "tier " << tier;
+    for (int t = 0; t < frames; ++t) {
+      EXPECT_EQ(d.frames[t], uint32_t(t));
+      expect_watertight(d.meshes[t], t);
+      if (tier == 0 && (t == 0 || t == frames - 1)) {
+        const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
+        EXPECT_LT(mean, 0.005) << "frame " << t;
+        EXPECT_LT(worst, 0.05) << "frame " << t;
+      }
+    }
+  }
+}
+
+TEST(Encoder, LossyAndBaselineDecode) {
+  EncoderOptions o = small_options();
+  o.qp = 24;
+  o.temporal = false;
+  const Encoded e = encode(o, 4);
+  ASSERT_EQ(e.stats.size(), 4u);
+  const Decoded d = decode(e.bytes, 0);
+  ASSERT_EQ(d.meshes.size(), 4u);
+  for (int t = 0; t < 4; ++t) {
+    expect_watertight(d.meshes[t], t);
+    const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
+    EXPECT_LT(mean, 0.01) << "frame " << t;
+    (void)worst;
+  }
+}
+
+// Every segment starts with an IDR in every tier, and segments hold at most gop frames.
+TEST(Encoder, IdrAtEverySegmentStart) {
+  EncoderOptions o = small_options();
+  const Encoded e = encode(o, 10);
+  for (uint32_t tier = 0; tier < 2; ++tier) {
+    giv_decoder* dec = nullptr;
+    ASSERT_EQ(giv_decoder_create(nullptr, &dec), GIV_OK);
+    ASSERT_EQ(giv_decoder_push(dec, e.bytes.data(), e.bytes.size(), nullptr), GIV_OK);
+    ASSERT_EQ(giv_decoder_end_of_input(dec), GIV_OK);
+    ASSERT_EQ(giv_decoder_select_tier(dec, tier), GIV_OK);
+    int last_segment = -1, in_segment = 0, count = 0;
+    for (;;) {
+      giv_access_unit au;
+      const giv_status s = giv_decoder_next_access_unit(dec, &au);
+      if (s == GIV_END_OF_STREAM) break;
+      ASSERT_EQ(s, GIV_OK) << giv_decoder_last_error(dec);
+      EXPECT_EQ(au.tier, tier);
+      const bool first = int(au.segment) != last_segment;
+      in_segment = first ? 1 : in_segment + 1;
+      last_segment = int(au.segment);
+      EXPECT_LE(in_segment, o.gop);
+      EXPECT_EQ(bool(au.is_idr), first) << "frame " << au.frame;
+      EXPECT_EQ(enc::annexb_has_idr(au.data, au.size), first) << "frame " << au.frame;
+      ++count;
+    }
+    EXPECT_EQ(count, 10);
+    giv_decoder_destroy(&dec);
+  }
+}
+
+#endif  // GIV_HAVE_AVCODEC_ADAPTER
+
+}  // namespace
+}  // namespace giv
+
+#endif  // __has_include("cut_graph_builder.hpp")
