@@ -29,7 +29,7 @@ fmt::Layout bench_layout(uint32_t n, bool tree) {
   const uint32_t half = 2 * (n - 1);
   // Tree: centre 0, branch 1, extremities 2, 3, 4.
   const std::vector<Step> steps =
-      tree ? std::vector<Step>{{0, false}, {1, false}, {1, true}, {2, false},
+      tree ? std::vector<Step>{{0, false}, {1, false}, {1, true},  {2, false},
                                {2, true},  {0, true},  {3, false}, {3, true}}
            : std::vector<Step>{{0, false}, {0, true}};
   const std::vector<uint32_t> lengths =

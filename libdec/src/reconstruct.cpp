@@ -43,7 +43,9 @@ inline uint32_t load_u32(const uint8_t* p) {
   std::memcpy(&v, p, 4);
   return v;
 }
-inline void store_u32(uint8_t* p, uint32_t v) { std::memcpy(p, &v, 4); }
+inline void store_u32(uint8_t* p, uint32_t v) {
+  std::memcpy(p, &v, 4);
+}
 
 // Weld classes of one tier: per-perimeter-sample class data plus O(1) lookups for any sample.
 class WeldMap {
@@ -63,8 +65,7 @@ class WeldMap {
   bool singleton(uint32_t x, uint32_t y) const { return class_size(x, y) == 1; }
   bool is_rep(uint32_t x, uint32_t y) const { return rep(x, y) == raster(x, y); }
   bool simple_quad(uint32_t x, uint32_t y) const {
-    return singleton(x, y) && singleton(x + 1, y) && singleton(x + 1, y + 1) &&
-           singleton(x, y + 1);
+    return singleton(x, y) && singleton(x + 1, y) && singleton(x + 1, y + 1) && singleton(x, y + 1);
   }
   // Members of the class with this key, as x | y << 16.
   void members(uint32_t key, const uint32_t** first, uint32_t* count) const {
@@ -141,7 +142,7 @@ giv_status WeldMap::build(const fmt::Layout& layout, const fmt::TierLayout& tier
     for (uint32_t j = 0; j <= sg.length; ++j) {
       const uint32_t s = (sg.start + j) % perimeter;
       const uint32_t c = sg.reversed ? sg.length - j : j;
-      const uint32_t key = c == 0 ? p.start_node
+      const uint32_t key = c == 0           ? p.start_node
                            : c == sg.length ? p.end_node
                                             : path_offset[sg.path] + c - 1;
       if (key_[s] != UINT32_MAX && key_[s] != key)
@@ -383,8 +384,8 @@ giv_status Reconstructor::prepare(const fmt::Layout& layout, size_t tier_index,
   });
   for (size_t i = 0; i < entries.size();) {
     size_t j = i + 1;
-    while (j < entries.size() && std::equal(entries[i].sorted, entries[i].sorted + 3,
-                                            entries[j].sorted))
+    while (j < entries.size() &&
+           std::equal(entries[i].sorted, entries[i].sorted + 3, entries[j].sorted))
       ++j;
     if (j - i > 1) {
       groups_.push_back({uint32_t(group_members_.size()), uint32_t(j - i)});
@@ -492,8 +493,8 @@ struct RunIndices {
 // Two triangles per quad of a run of simple quads; indices are affine along the run:
 // a-c: (ia, ia+1, id+1), (ia, id+1, id); b-d: (ia, ia+1, id), (ia+1, id+1, id).
 template <typename T>
-inline uint32_t* emit_run(const T* const top[3], const T* const bot[3], uint32_t x0,
-                          uint32_t count, uint32_t ia, uint32_t id, uint32_t* w) {
+inline uint32_t* emit_run(const T* const top[3], const T* const bot[3], uint32_t x0, uint32_t count,
+                          uint32_t ia, uint32_t id, uint32_t* w) {
   uint32_t i = 0;
 #ifdef GIV_SSE2
   RunIndices ri(ia, id);
@@ -526,10 +527,10 @@ inline void dequantize4(__m128i qx, __m128i qy, __m128i qz, const __m128 o[3], _
   const __m128 y = _mm_add_ps(o[1], _mm_mul_ps(_mm_cvtepi32_ps(qy), step));
   const __m128 z = _mm_add_ps(o[2], _mm_mul_ps(_mm_cvtepi32_ps(qz), step));
   const __m128 xy_lo = _mm_unpacklo_ps(x, y), xy_hi = _mm_unpackhi_ps(x, y);
-  const __m128 t0 = _mm_shuffle_ps(z, xy_lo, _MM_SHUFFLE(2, 2, 0, 0));   // z0 z0 x1 x1
-  const __m128 t1 = _mm_shuffle_ps(xy_lo, z, _MM_SHUFFLE(1, 1, 3, 3));   // y1 y1 z1 z1
-  const __m128 t2 = _mm_shuffle_ps(z, xy_hi, _MM_SHUFFLE(2, 2, 2, 2));   // z2 z2 x3 x3
-  const __m128 t3 = _mm_shuffle_ps(xy_hi, z, _MM_SHUFFLE(3, 3, 3, 3));   // y3 y3 z3 z3
+  const __m128 t0 = _mm_shuffle_ps(z, xy_lo, _MM_SHUFFLE(2, 2, 0, 0));         // z0 z0 x1 x1
+  const __m128 t1 = _mm_shuffle_ps(xy_lo, z, _MM_SHUFFLE(1, 1, 3, 3));         // y1 y1 z1 z1
+  const __m128 t2 = _mm_shuffle_ps(z, xy_hi, _MM_SHUFFLE(2, 2, 2, 2));         // z2 z2 x3 x3
+  const __m128 t3 = _mm_shuffle_ps(xy_hi, z, _MM_SHUFFLE(3, 3, 3, 3));         // y3 y3 z3 z3
   _mm_storeu_ps(pos, _mm_shuffle_ps(xy_lo, t0, _MM_SHUFFLE(2, 0, 1, 0)));      // x0 y0 z0 x1
   _mm_storeu_ps(pos + 4, _mm_shuffle_ps(t1, xy_hi, _MM_SHUFFLE(1, 0, 2, 0)));  // y1 z1 x2 y2
   _mm_storeu_ps(pos + 8, _mm_shuffle_ps(t2, t3, _MM_SHUFFLE(2, 0, 2, 0)));     // z2 x3 y3 z3
@@ -620,7 +621,8 @@ giv_status Reconstructor::run(const Picture& picture, const fmt::FrameRecord& re
   for (int c = 0; c < 3; ++c) {
     if (!picture.planes[c] || picture.stride_bytes[c] < n_ * bytes)
       return fail(message, GIV_ERR_INVALID_ARG, "picture plane missing or stride too small");
-    if (bytes == 2 && ((reinterpret_cast<uintptr_t>(picture.planes[c]) | picture.stride_bytes[c]) & 1))
+    if (bytes == 2 &&
+        ((reinterpret_cast<uintptr_t>(picture.planes[c]) | picture.stride_bytes[c]) & 1))
       return fail(message, GIV_ERR_INVALID_ARG, "10-bit picture plane not 2-byte aligned");
   }
   if (record.layout_id != layout_id_)
@@ -743,16 +745,15 @@ giv_status Reconstructor::run_typed(const Picture& picture, const fmt::FrameReco
       ++next_unref;
       continue;
     }
-    for (int c = 0; c < 3; ++c)
-      pos[c] = record.origin[c] + float(sum[c]) / float(uc.count) * step;
+    for (int c = 0; c < 3; ++c) pos[c] = record.origin[c] + float(sum[c]) / float(uc.count) * step;
     pos += 3;
   }
   if (any >> 10) return fail(message, GIV_ERR_CORRUPT, "10-bit sample above 1023");
   const uint32_t vertices = uint32_t((pos - out->positions) / 3);
-  if (vertices != classes_ - unref)
-    return fail(message, GIV_ERR_INTERNAL, "vertex count mismatch");
+  if (vertices != classes_ - unref) return fail(message, GIV_ERR_INTERNAL, "vertex count mismatch");
 
-  if (out->normals) compute_normals(out->positions, vertices, out->indices, triangles, out->normals);
+  if (out->normals)
+    compute_normals(out->positions, vertices, out->indices, triangles, out->normals);
   out->vertex_count = vertices;
   out->triangle_count = triangles;
   return GIV_OK;

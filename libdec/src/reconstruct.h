@@ -89,7 +89,7 @@ class Reconstructor {
     uint32_t x, y, count;  // count == 0: uncertain class id in x
   };
   struct UncertainClass {
-    uint32_t rep;            // lowest raster index
+    uint32_t rep;           // lowest raster index
     uint32_t first, count;  // members in class_members_ (x | y << 16)
   };
 

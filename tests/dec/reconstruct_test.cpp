@@ -27,11 +27,21 @@ __attribute__((weak)) void* operator new(size_t size) {
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
-__attribute__((weak)) void* operator new[](size_t size) { return operator new(size); }
-__attribute__((weak)) void operator delete(void* p) noexcept { std::free(p); }
-__attribute__((weak)) void operator delete[](void* p) noexcept { std::free(p); }
-__attribute__((weak)) void operator delete(void* p, size_t) noexcept { std::free(p); }
-__attribute__((weak)) void operator delete[](void* p, size_t) noexcept { std::free(p); }
+__attribute__((weak)) void* operator new[](size_t size) {
+  return operator new(size);
+}
+__attribute__((weak)) void operator delete(void* p) noexcept {
+  std::free(p);
+}
+__attribute__((weak)) void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+__attribute__((weak)) void operator delete(void* p, size_t) noexcept {
+  std::free(p);
+}
+__attribute__((weak)) void operator delete[](void* p, size_t) noexcept {
+  std::free(p);
+}
 
 namespace {
 
@@ -251,7 +261,8 @@ Mesh fast(const fmt::Layout& layout, TestPicture& tp, const fmt::FrameRecord& re
   return ob.mesh(r.run(pic, rec, &ob.out, &msg));
 }
 
-// ---- Reference: the rules of spec/reconstruction.md, transcribed literally -----------------------
+// ---- Reference: the rules of spec/reconstruction.md, transcribed literally
+// -----------------------
 
 Mesh reference(const fmt::Layout& layout, const TestPicture& tp, const fmt::FrameRecord& rec,
                bool normals) {
@@ -265,7 +276,7 @@ Mesh reference(const fmt::Layout& layout, const TestPicture& tp, const fmt::Fram
       uint32_t x, y;
       fmt::perimeter_to_grid((sg.start + j) % perim, n, &x, &y);
       const uint32_t c = sg.reversed ? sg.length - j : j;
-      Key k = c == 0 ? Key{0, layout.paths[sg.path].start_node, 0}
+      Key k = c == 0           ? Key{0, layout.paths[sg.path].start_node, 0}
               : c == sg.length ? Key{0, layout.paths[sg.path].end_node, 0}
                                : Key{1, sg.path, c};
       key_of[y * n + x] = k;
@@ -274,8 +285,7 @@ Mesh reference(const fmt::Layout& layout, const TestPicture& tp, const fmt::Fram
   std::map<Key, std::set<uint32_t>> members;
   for (auto& [r, k] : key_of) members[k].insert(r);
   std::vector<uint32_t> cls(size_t(n) * n);
-  for (uint32_t r = 0; r < n * n; ++r)
-    cls[r] = key_of.count(r) ? *members[key_of[r]].begin() : r;
+  for (uint32_t r = 0; r < n * n; ++r) cls[r] = key_of.count(r) ? *members[key_of[r]].begin() : r;
   auto class_members = [&](uint32_t rep) {
     return key_of.count(rep) ? members[key_of[rep]] : std::set<uint32_t>{rep};
   };
@@ -393,7 +403,8 @@ Topology topology(const Mesh& m) {
     for (int k = 0; k < 3; ++k) ++directed[{m.idx[t + k], m.idx[t + (k + 1) % 3]}];
   Topology top;
   std::set<std::pair<uint32_t, uint32_t>> undirected;
-  for (auto& [e, count] : directed) undirected.insert({std::min(e.first, e.second), std::max(e.first, e.second)});
+  for (auto& [e, count] : directed)
+    undirected.insert({std::min(e.first, e.second), std::max(e.first, e.second)});
   for (auto& e : undirected) {
     const int f = directed.count(e) ? directed[e] : 0;
     const int r = directed.count({e.second, e.first}) ? directed[{e.second, e.first}] : 0;
@@ -491,8 +502,8 @@ TestPicture layout_picture(const fmt::Layout& layout, uint8_t bits, int noise, s
   for (uint32_t r = 0; r < n * n; ++r) {
     const auto p = fixed[r] ? grid[r] : normalize(grid[r]);
     for (int c = 0; c < 3; ++c)
-      tp.q[c][r] = uint16_t(std::clamp(int(quantize(p[c], bits)) + (fixed[r] ? nd(rng) : 0), 0,
-                                       (1 << bits) - 1));
+      tp.q[c][r] = uint16_t(
+          std::clamp(int(quantize(p[c], bits)) + (fixed[r] ? nd(rng) : 0), 0, (1 << bits) - 1));
   }
   return tp;
 }
@@ -505,7 +516,8 @@ TestPicture random_picture(uint32_t n, uint8_t bits, uint32_t range, std::mt1993
   return tp;
 }
 
-// ---- Tests ---------------------------------------------------------------------------------------
+// ---- Tests
+// ---------------------------------------------------------------------------------------
 
 // N = 3, meridian layout: classes N0 {(0,0)}, A {(1,0),(0,1)}, B {(2,0),(0,2)}, centre {(1,1)},
 // C {(2,1),(1,2)}, N1 {(2,2)}. Both corner quads fold away (fins or degenerate triangles), so the
@@ -592,9 +604,8 @@ TEST(Reconstruct, MatchesReferenceOnRandomLayouts) {
                                         : layout_picture(layout, bits, 3, rng);
         const fmt::FrameRecord rec = record_for(layout, -1.0f + 0.01f * rep, 2.0f + 0.1f * kind);
         const bool normals = rep != 5;
-        const std::string what =
-            "n=" + std::to_string(n) + " kind=" + std::to_string(kind) + " rep=" +
-            std::to_string(rep);
+        const std::string what = "n=" + std::to_string(n) + " kind=" + std::to_string(kind) +
+                                 " rep=" + std::to_string(rep);
         expect_same(fast(layout, tp, rec, normals), reference(layout, tp, rec, normals), what);
         ++cases;
       }
@@ -634,7 +645,7 @@ TEST(Reconstruct, SphereIsWatertightWithNoisyMates) {
 TEST(Reconstruct, TreeLayoutIsWatertight) {
   enum { C, B, E1, E2, E3 };
   const std::vector<fmt::LayoutPath> paths = {{C, B}, {B, E1}, {B, E2}, {C, E3}};
-  const std::vector<Step> tour = {{0, false}, {1, false}, {1, true}, {2, false},
+  const std::vector<Step> tour = {{0, false}, {1, false}, {1, true},  {2, false},
                                   {2, true},  {0, true},  {3, false}, {3, true}};
   std::mt19937 rng(99);
   for (uint32_t n : {9u, 17u, 33u}) {
@@ -666,7 +677,8 @@ TEST(Reconstruct, RandomTreesAreWatertight) {
   for (int i = 0; i < 400; ++i) {
     const uint32_t n = 3 + rng() % 22;
     const fmt::Layout layout = random_layout(rng, n, 0, 2);
-    TestPicture tp = (i & 1) ? random_picture(n, 10, 1024, rng) : layout_picture(layout, 10, 4, rng);
+    TestPicture tp =
+        (i & 1) ? random_picture(n, 10, 1024, rng) : layout_picture(layout, 10, 4, rng);
     const Mesh m = fast(layout, tp, record_for(layout), false);
     ASSERT_EQ(m.status, GIV_OK);
     const Topology top = topology(m);
@@ -676,9 +688,10 @@ TEST(Reconstruct, RandomTreesAreWatertight) {
     empty += m.idx.empty();
     if (!ok && failures++ < 5)
       ADD_FAILURE() << "case " << i << " n=" << n << " segments=" << layout.tiers[0].segments.size()
-                    << " boundary=" << top.boundary_edges << " nonmanifold="
-                    << top.nonmanifold_edges << " misoriented=" << top.misoriented_edges
-                    << " euler=" << top.euler << " V=" << m.pos.size() / 3;
+                    << " boundary=" << top.boundary_edges
+                    << " nonmanifold=" << top.nonmanifold_edges
+                    << " misoriented=" << top.misoriented_edges << " euler=" << top.euler
+                    << " V=" << m.pos.size() / 3;
   }
   EXPECT_EQ(failures, 0);
   EXPECT_LT(empty, 40);
@@ -793,8 +806,8 @@ TEST(Reconstruct, RunRejectsBadArguments) {
 TEST(Reconstruct, PrepareRejectsInvalidLayouts) {
   const uint32_t n = 9, l = n - 1;
   auto check = [&](giv_status want, const char* what, auto mutate) {
-    fmt::Layout layout = make_layout(n, 3, {{0, 1}, {1, 2}},
-                                     {{0, false}, {1, false}, {1, true}, {0, true}}, {l, l});
+    fmt::Layout layout =
+        make_layout(n, 3, {{0, 1}, {1, 2}}, {{0, false}, {1, false}, {1, true}, {0, true}}, {l, l});
     fmt::TierInfo tier;
     tier.grid_size = uint16_t(n);
     size_t tier_index = 0;
