@@ -141,7 +141,7 @@ Pose make_pose(const SynthOptions& o, int frame) {
     const bool ring = arm_index < o.genus;
     // Arms swing opposite to each other; an arm holding a ring is raised away from the body.
     const double swing = (ring ? 0.18 : 0.45 * style) * std::sin(ph + (side < 0 ? 0.0 : kPi));
-    const double abduct = ring ? 0.55 : 0.30 + 0.08 * std::sin(2 * ph);
+    const double abduct = ring ? 0.55 : 0.40 + 0.06 * std::sin(2 * ph);
     const double bend = ring ? 0.15 : 0.35 + 0.25 * (0.5 + 0.5 * std::sin(ph + 1.0 + side));
     const Vec shoulder = up(0.46, side * 0.20);
     const Vec d1 = rot_x(rot_z(Vec(0, -1, 0), side * abduct), -swing);

@@ -107,14 +107,14 @@ TEST(Synth, EveryFrameIsClosedManifoldOfRequestedGenus) {
 
 TEST(Synth, OtherSeedsAndResolutionsStayClean) {
   for (uint64_t seed : {1ull, 2ull, 12345ull}) {
-    for (int res : {48, 64, 100}) {
+    for (int res : {48, 56, 100}) {
       for (int genus : {0, 1}) {
         SynthOptions o;
         o.seed = seed;
         o.resolution = res;
         o.genus = genus;
-        o.frames = 24;
-        for (int f = 0; f < o.frames; f += 5) {
+        o.frames = 60;
+        for (int f = 0; f < o.frames; f += 7) {
           expect_clean(synth_frame(o, f), genus,
                        "seed " + std::to_string(seed) + " res " + std::to_string(res) + " genus " +
                            std::to_string(genus) + " frame " + std::to_string(f));
