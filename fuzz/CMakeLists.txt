@@ -47,6 +47,8 @@ function(giv_fuzz_target name)
   else()
     add_executable(${name} ${name}.cpp replay_main.cpp)
   endif()
+  # Oracles in the targets transcribe normative float32 rules: no contraction there either.
+  target_compile_options(${name} PRIVATE -ffp-contract=off)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${PROJECT_SOURCE_DIR}/libdec/src)
   target_link_libraries(${name} PRIVATE ${F_LIBS} ${GIV_FUZZ_DEC})
