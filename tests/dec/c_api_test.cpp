@@ -684,5 +684,69 @@ TEST(CApi, CallErrorsAreNotSticky) {
   EXPECT_EQ(au.frame, 1u);
 }
 
+// Structural mutations (flips, insertions, deletions, duplicated and dropped chunks, cuts): the
+// decoder reports a file-level status, never INTERNAL, and the same one however the input is split.
+TEST(CApi, MutationsNeverBreakInvariants) {
+  const std::vector<uint8_t> file = make_file();
+  REQUIRE_WRITER(file);
+  std::mt19937 rng(7);
+  int errors = 0;
+  for (int iter = 0; iter < 1500; ++iter) {
+    std::vector<uint8_t> f = file;
+    const int edits = 1 + int(rng() % 3);
+    for (int e = 0; e < edits && !f.empty(); ++e) {
+      const size_t at = rng() % f.size();
+      switch (rng() % 6) {
+        case 0:
+          f[at] ^= uint8_t(1u << (rng() % 8));
+          break;
+        case 1:
+          f.insert(f.begin() + long(at), uint8_t(rng()));
+          break;
+        case 2:
+          f.erase(f.begin() + long(at));
+          break;
+        case 3:
+          f.resize(at);
+          break;
+        case 4: {  // duplicate or drop a whole chunk, keeping CRCs valid
+          auto chunks = split_chunks(f);
+          if (chunks.empty()) break;
+          const size_t c = rng() % chunks.size();
+          if (rng() % 2)
+            chunks.insert(chunks.begin() + long(rng() % chunks.size()), chunks[c]);
+          else
+            chunks.erase(chunks.begin() + long(c));
+          f = join_chunks(f, chunks);
+          break;
+        }
+        default: {  // rewrite a payload byte with a valid CRC
+          auto chunks = split_chunks(f);
+          if (chunks.empty()) break;
+          RawChunk& c = chunks[rng() % chunks.size()];
+          if (!c.payload.empty()) c.payload[rng() % c.payload.size()] = uint8_t(rng());
+          f = join_chunks(f, chunks);
+          break;
+        }
+      }
+    }
+    const DecodeResult whole = decode(f, {});
+    ASSERT_NE(whole.final_status, GIV_ERR_INTERNAL) << whole.message;
+    ASSERT_NE(whole.final_status, GIV_ERR_INVALID_ARG) << whole.message;
+    ASSERT_NE(whole.final_status, GIV_ERR_NEED_MORE_DATA);
+    if (whole.final_status != GIV_END_OF_STREAM) {
+      ++errors;
+      ASSERT_FALSE(whole.message.empty());
+    }
+    std::vector<size_t> cuts;
+    for (int i = 0; i < 4; ++i) cuts.push_back(rng() % (f.size() + 1));
+    std::sort(cuts.begin(), cuts.end());
+    DecodeOptions o;
+    o.bounded = iter % 2;
+    ASSERT_EQ(decode(f, cuts, o).full(), whole.full()) << "iteration " << iter;
+  }
+  EXPECT_GT(errors, 1000);
+}
+
 }  // namespace
 }  // namespace giv::test

@@ -149,3 +149,108 @@ TEST(ChunkReader, BudgetLimitsBuffering) {
 
 }  // namespace
 }  // namespace giv::dec
+
+#ifdef GIV_HAVE_WRITER
+namespace giv::writer {
+namespace {
+
+TEST(ContainerWriter, AccountingAndPatch) {
+  test::FileOptions o;
+  std::vector<uint8_t> out;
+  ContainerWriter w(vector_sink(&out), vector_patch(&out), 3);
+  ASSERT_TRUE(w.begin(test::make_sequence(o)));
+  for (const auto& s : test::make_segments(o)) ASSERT_TRUE(w.write_segment(s)) << w.error();
+  ASSERT_TRUE(w.finish());
+  EXPECT_EQ(w.bytes_written(), out.size());
+  ASSERT_EQ(w.tier_bytes().size(), 2u);
+  EXPECT_EQ(w.tier_bytes()[0] + w.tier_bytes()[1] + w.metadata_bytes(), out.size());
+  EXPECT_EQ(w.tier_bytes()[1], w.tier_bytes()[0] + 6);  // tier 1: fake units 1 byte longer
+  EXPECT_EQ(w.frames_written(), 6u);
+  EXPECT_EQ(dec::load_u32(&out[8 + 8 + 8]), 6u);  // SEQH frame_count patched
+  EXPECT_EQ(out, test::make_file(o));             // deterministic
+  // Without a patch the count stays unknown; without an index the file ends with a VIDU.
+  std::vector<uint8_t> live;
+  ContainerWriter l(vector_sink(&live));
+  ASSERT_TRUE(l.begin(test::make_sequence(o)));
+  for (const auto& s : test::make_segments(o)) ASSERT_TRUE(l.write_segment(s));
+  ASSERT_TRUE(l.finish(false));
+  EXPECT_EQ(dec::load_u32(&live[24]), fmt::kUnknownCount);
+  EXPECT_LT(live.size(), out.size());
+}
+
+TEST(ContainerWriter, RejectsInconsistentSegments) {
+  test::FileOptions o;
+  auto check = [&](auto edit, bool begin_ok = true) {
+    std::vector<uint8_t> out;
+    ContainerWriter w(vector_sink(&out));
+    fmt::SequenceHeader seq = test::make_sequence(o);
+    auto segs = test::make_segments(o);
+    edit(&seq, &segs[0]);
+    if (!w.begin(seq)) return !begin_ok && !w.error().empty();
+    const bool ok = w.write_segment(segs[0]);
+    return !ok && !w.error().empty();
+  };
+  using S = fmt::SequenceHeader;
+  EXPECT_TRUE(check([](S*, SegmentData* d) { d->records.pop_back(); }));
+  EXPECT_TRUE(check([](S*, SegmentData* d) { d->idr[1][0] = 0; }));
+  EXPECT_TRUE(check([](S*, SegmentData* d) { d->access_units[0][1].clear(); }));
+  EXPECT_TRUE(check([](S*, SegmentData* d) { d->access_units.pop_back(); }));
+  EXPECT_TRUE(check([](S*, SegmentData* d) { d->layout.id = 1; }));
+  EXPECT_TRUE(check([](S*, SegmentData* d) { d->frame_of_au = {{0, 0}, {0, 1}}; }));
+  EXPECT_TRUE(check([](S* s, SegmentData*) { s->tiers.clear(); }, false));
+  EXPECT_TRUE(check([](S* s, SegmentData*) { s->tiers[0].grid_size = 2; }, false));
+  EXPECT_TRUE(check([](S* s, SegmentData*) { s->frame_count = 1; }));
+  // A known frame_count must be met at finish.
+  std::vector<uint8_t> out;
+  ContainerWriter w(vector_sink(&out));
+  fmt::SequenceHeader seq = test::make_sequence(o);
+  seq.frame_count = 7;
+  ASSERT_TRUE(w.begin(seq));
+  for (const auto& s : test::make_segments(o)) ASSERT_TRUE(w.write_segment(s));
+  EXPECT_FALSE(w.finish());
+  // A failing sink stops everything.
+  ContainerWriter broken([](const uint8_t*, size_t) { return false; });
+  EXPECT_FALSE(broken.begin(seq));
+  EXPECT_FALSE(broken.write_segment(test::make_segments(o)[0]));
+}
+
+TEST(ContainerWriter, FrameOrderOfAccessUnits) {
+  test::FileOptions o;
+  o.segment_frames = {3};
+  auto segs = test::make_segments(o);
+  segs[0].frame_of_au = {{0, 2, 1}, {0, 1, 2}};
+  std::vector<uint8_t> out;
+  ContainerWriter w(vector_sink(&out), vector_patch(&out), 3);
+  ASSERT_TRUE(w.begin(test::make_sequence(o)));
+  ASSERT_TRUE(w.write_segment(segs[0]));
+  ASSERT_TRUE(w.finish());
+  const test::DecodeResult r = test::decode(out, {});
+  EXPECT_EQ(r.final_status, GIV_END_OF_STREAM) << r.message;
+  EXPECT_NE(r.log.find("t0 f0 s0 idr1"), std::string::npos);
+  EXPECT_LT(r.log.find("t0 f2"), r.log.find("t0 f1"));
+}
+
+TEST(ContainerWriter, WriteFileMatchesMemory) {
+  test::FileOptions o;
+  const std::string path = ::testing::TempDir() + "giv_writer_test.giv";
+  std::string error;
+  ASSERT_TRUE(
+      ContainerWriter::write_file(path, test::make_sequence(o), test::make_segments(o), &error, 3))
+      << error;
+  FILE* f = std::fopen(path.c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  std::vector<uint8_t> disk;
+  uint8_t buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) disk.insert(disk.end(), buf, buf + n);
+  std::fclose(f);
+  std::remove(path.c_str());
+  EXPECT_EQ(disk, test::make_file(o));
+  EXPECT_FALSE(ContainerWriter::write_file("/nonexistent-dir/x.giv", test::make_sequence(o),
+                                           test::make_segments(o), &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace giv::writer
+#endif  // GIV_HAVE_WRITER

@@ -275,6 +275,24 @@ bool ContainerWriter::finish(bool write_index) {
   return true;
 }
 
+bool ContainerWriter::write_file(const std::string& path, const fmt::SequenceHeader& seq,
+                                 const std::vector<SegmentData>& segments, std::string* error,
+                                 int zstd_level) {
+  FileSink file(path);
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!file.ok()) return fail("cannot open " + path + " for writing");
+  ContainerWriter w(file.sink(), file.patch(), zstd_level);
+  bool ok = w.begin(seq);
+  for (size_t i = 0; ok && i < segments.size(); ++i) ok = w.write_segment(segments[i]);
+  ok = ok && w.finish(true);
+  if (!ok) return fail(w.error());
+  if (!file.close()) return fail("I/O error writing " + path);
+  return true;
+}
+
 FileSink::FileSink(const std::string& path) : file_(std::fopen(path.c_str(), "wb")), owned_(true) {}
 FileSink::FileSink(FILE* file) : file_(file), owned_(false) {}
 FileSink::~FileSink() {

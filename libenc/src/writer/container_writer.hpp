@@ -54,6 +54,12 @@ class ContainerWriter {
   static std::vector<uint8_t> make_chunk(uint32_t tag, const uint8_t* payload, size_t size);
   static std::vector<uint8_t> serialize_sequence_header(const fmt::SequenceHeader& seq);
 
+  // Writes a whole file (with index; frame_count patched when seq's is unknown). On failure
+  // *error (if non-null) says why and the file may be partial.
+  static bool write_file(const std::string& path, const fmt::SequenceHeader& seq,
+                         const std::vector<SegmentData>& segments, std::string* error = nullptr,
+                         int zstd_level = 19);
+
  private:
   bool fail(std::string message);
   bool emit(const std::vector<uint8_t>& bytes);
