@@ -521,11 +521,8 @@ inline uint32_t* emit_run(const T* const top[3], const T* const bot[3], uint32_t
 
 #ifdef GIV_SSE2
 // Four samples per plane -> 12 interleaved floats: origin + float(q) * step (mulps, addps).
-inline void dequantize4(__m128i qx, __m128i qy, __m128i qz, const __m128 o[3], __m128 step,
-                        float* pos) {
-  const __m128 x = _mm_add_ps(o[0], _mm_mul_ps(_mm_cvtepi32_ps(qx), step));
-  const __m128 y = _mm_add_ps(o[1], _mm_mul_ps(_mm_cvtepi32_ps(qy), step));
-  const __m128 z = _mm_add_ps(o[2], _mm_mul_ps(_mm_cvtepi32_ps(qz), step));
+// Planar x, y, z of 4 vertices -> 12 interleaved floats.
+inline void store_xyz4(__m128 x, __m128 y, __m128 z, float* pos) {
   const __m128 xy_lo = _mm_unpacklo_ps(x, y), xy_hi = _mm_unpackhi_ps(x, y);
   const __m128 t0 = _mm_shuffle_ps(z, xy_lo, _MM_SHUFFLE(2, 2, 0, 0));         // z0 z0 x1 x1
   const __m128 t1 = _mm_shuffle_ps(xy_lo, z, _MM_SHUFFLE(1, 1, 3, 3));         // y1 y1 z1 z1
@@ -534,6 +531,34 @@ inline void dequantize4(__m128i qx, __m128i qy, __m128i qz, const __m128 o[3], _
   _mm_storeu_ps(pos, _mm_shuffle_ps(xy_lo, t0, _MM_SHUFFLE(2, 0, 1, 0)));      // x0 y0 z0 x1
   _mm_storeu_ps(pos + 4, _mm_shuffle_ps(t1, xy_hi, _MM_SHUFFLE(1, 0, 2, 0)));  // y1 z1 x2 y2
   _mm_storeu_ps(pos + 8, _mm_shuffle_ps(t2, t3, _MM_SHUFFLE(2, 0, 2, 0)));     // z2 x3 y3 z3
+}
+// 12 interleaved floats -> planar x, y, z of 4 vertices.
+inline void load_xyz4(const float* pos, __m128* x, __m128* y, __m128* z) {
+  const __m128 a0 = _mm_loadu_ps(pos), a1 = _mm_loadu_ps(pos + 4), a2 = _mm_loadu_ps(pos + 8);
+  const __m128 x23 = _mm_shuffle_ps(a1, a2, _MM_SHUFFLE(1, 1, 2, 2));  // x2 x2 x3 x3
+  *x = _mm_shuffle_ps(a0, x23, _MM_SHUFFLE(2, 0, 3, 0));
+  const __m128 y01 = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(0, 0, 1, 1));  // y0 y0 y1 y1
+  const __m128 y23 = _mm_shuffle_ps(a1, a2, _MM_SHUFFLE(2, 2, 3, 3));  // y2 y2 y3 y3
+  *y = _mm_shuffle_ps(y01, y23, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128 z01 = _mm_shuffle_ps(a0, a1, _MM_SHUFFLE(1, 1, 2, 2));  // z0 z0 z1 z1
+  const __m128 z23 = _mm_shuffle_ps(a2, a2, _MM_SHUFFLE(3, 3, 0, 0));  // z2 z2 z3 z3
+  *z = _mm_shuffle_ps(z01, z23, _MM_SHUFFLE(2, 0, 2, 0));
+}
+// Four samples per plane -> 12 interleaved floats: origin + float(q) * step (mulps, addps).
+inline void dequantize4(__m128i qx, __m128i qy, __m128i qz, const __m128 o[3], __m128 step,
+                        float* pos) {
+  store_xyz4(_mm_add_ps(o[0], _mm_mul_ps(_mm_cvtepi32_ps(qx), step)),
+             _mm_add_ps(o[1], _mm_mul_ps(_mm_cvtepi32_ps(qy), step)),
+             _mm_add_ps(o[2], _mm_mul_ps(_mm_cvtepi32_ps(qz), step)), pos);
+}
+// One vertex as [x, y, z, 0] and back (8 + 4 byte accesses: never beyond the vertex).
+inline __m128 load_xyz(const float* p) {
+  return _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p)),
+                       _mm_load_ss(p + 2));
+}
+inline void store_xyz(float* p, __m128 v) {
+  _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
+  _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
 }
 #endif
 
@@ -568,6 +593,7 @@ inline uint32_t dequantize_span(const T* const r[3], uint32_t count, const float
   return any;
 }
 
+// Rule 8. The SSE2 path does the same IEEE operations per component as the scalar one.
 void compute_normals(const float* pos, uint32_t vertices, const uint32_t* idx, uint32_t triangles,
                      float* nrm) {
   std::fill(nrm, nrm + size_t(3) * vertices, 0.0f);
@@ -575,6 +601,20 @@ void compute_normals(const float* pos, uint32_t vertices, const uint32_t* idx, u
     const float* p0 = pos + size_t(3) * idx[0];
     const float* p1 = pos + size_t(3) * idx[1];
     const float* p2 = pos + size_t(3) * idx[2];
+#ifdef GIV_SSE2
+    const __m128 v0 = load_xyz(p0);
+    const __m128 e1 = _mm_sub_ps(load_xyz(p1), v0), e2 = _mm_sub_ps(load_xyz(p2), v0);
+    // (e1.y e2.z - e1.z e2.y, e1.z e2.x - e1.x e2.z, e1.x e2.y - e1.y e2.x)
+    const __m128 e1_yzx = _mm_shuffle_ps(e1, e1, _MM_SHUFFLE(3, 0, 2, 1));
+    const __m128 e2_zxy = _mm_shuffle_ps(e2, e2, _MM_SHUFFLE(3, 1, 0, 2));
+    const __m128 e1_zxy = _mm_shuffle_ps(e1, e1, _MM_SHUFFLE(3, 1, 0, 2));
+    const __m128 e2_yzx = _mm_shuffle_ps(e2, e2, _MM_SHUFFLE(3, 0, 2, 1));
+    const __m128 cr = _mm_sub_ps(_mm_mul_ps(e1_yzx, e2_zxy), _mm_mul_ps(e1_zxy, e2_yzx));
+    for (int v = 0; v < 3; ++v) {
+      float* o = nrm + size_t(3) * idx[v];
+      store_xyz(o, _mm_add_ps(load_xyz(o), cr));
+    }
+#else
     const float e1x = p1[0] - p0[0], e1y = p1[1] - p0[1], e1z = p1[2] - p0[2];
     const float e2x = p2[0] - p0[0], e2y = p2[1] - p0[1], e2z = p2[2] - p0[2];
     const float cx = e1y * e2z - e1z * e2y;
@@ -586,8 +626,24 @@ void compute_normals(const float* pos, uint32_t vertices, const uint32_t* idx, u
       o[1] += cy;
       o[2] += cz;
     }
+#endif
   }
-  for (uint32_t v = 0; v < vertices; ++v, nrm += 3) {
+  uint32_t v = 0;
+#ifdef GIV_SSE2
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  for (; v + 4 <= vertices; v += 4, nrm += 12) {
+    __m128 x, y, z;
+    load_xyz4(nrm, &x, &y, &z);
+    const __m128 len =
+        _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
+    const __m128 is_zero = _mm_cmpeq_ps(len, zero);
+    x = _mm_andnot_ps(is_zero, _mm_div_ps(x, len));
+    y = _mm_andnot_ps(is_zero, _mm_div_ps(y, len));
+    z = _mm_or_ps(_mm_andnot_ps(is_zero, _mm_div_ps(z, len)), _mm_and_ps(is_zero, one));
+    store_xyz4(x, y, z, nrm);
+  }
+#endif
+  for (; v < vertices; ++v, nrm += 3) {
     const float len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     if (len == 0.0f) {
       nrm[0] = 0.0f;
