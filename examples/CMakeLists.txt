@@ -1,1 +1,7 @@
-# examples: filled in by its owner
+# examples/player.c: a C program embedding libdec as a player would. It links only libdec and the
+# optional libavcodec adapter (the adapter is C++, hence the C++ linker).
+if(TARGET giv_dec_avcodec)
+  add_executable(giv_player player.c)
+  target_link_libraries(giv_player PRIVATE giv::dec giv::dec_avcodec)
+  set_target_properties(giv_player PROPERTIES LINKER_LANGUAGE CXX)
+endif()

@@ -1,6 +1,6 @@
 # Helpers for the CLI tests. Usage: source lib.sh GIV_BINARY WORK_DIR
 set -euo pipefail
-GIV=$1
+GIV=$(realpath "$1")
 WORK=$2
 rm -rf "$WORK"
 mkdir -p "$WORK"

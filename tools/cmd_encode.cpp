@@ -1,0 +1,167 @@
+// giv encode: mesh frames in, a .giv file out.
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "../libenc/src/mesh_io.hpp"
+#include "cli.hpp"
+#include "commands.hpp"
+#include "giv/encoder.hpp"
+#include "giv_file.hpp"
+
+namespace giv::cli {
+
+namespace {
+const char kHelp[] =
+    "Usage: giv encode -o OUT.giv [options] INPUT...\n"
+    "\n"
+    "Encodes a 3D video: one closed triangle mesh per frame (OBJ, PLY, OFF or STL), whose vertex\n"
+    "count and connectivity may change every frame. INPUT is mesh files (taken in the order\n"
+    "given), a directory (its mesh files in natural order: frame2 before frame10) or a quoted\n"
+    "glob such as 'frames/*.ply' (natural order too).\n"
+    "\n"
+    "Options:\n"
+    "  -o, --output OUT.giv   output file\n"
+    "  --tiers N,N,...        grid size of each resolution tier, largest first (default\n"
+    "                         256,128,64; each 3..4096, at most 8 tiers)\n"
+    "  --bits 10|8            sample bit depth of the geometry images (default 10)\n"
+    "  --qp N                 constant quantizer 0..51 (default 20)\n"
+    "  --crf N                constant rate factor 0..51 instead of --qp\n"
+    "  --bitrate KBPS         average bitrate per tier in kbit/s instead of --qp\n"
+    "  --lossless             code the geometry images bit-exactly (qp 0)\n"
+    "  --gop N                frames per segment (random access interval), 1..100000 (default 30)\n"
+    "  --no-temporal          fresh cut and layout every frame (no temporal coherence; baseline)\n"
+    "  --largest-component    keep only the largest component of each frame instead of failing\n"
+    "  --fps N                frame rate, 1..1000 (default 30)\n"
+    "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
+    "  --preset NAME          x264 preset, ultrafast..veryslow (default medium)\n"
+    "  -h, --help             this help\n"
+    "\n"
+    "A progress bar with frames/s and ETA is drawn on a terminal (plain lines otherwise); the\n"
+    "summary gives frames, bytes per tier, seconds and frames/s.\n";
+}  // namespace
+
+int cmd_encode(int argc, char** argv) {
+  Args args("encode",
+            {{"--output", "OUT.giv", "-o"},
+             {"--tiers", "N,N,..."},
+             {"--bits", "10|8"},
+             {"--qp", "N"},
+             {"--crf", "N"},
+             {"--bitrate", "KBPS"},
+             {"--lossless", nullptr},
+             {"--gop", "N"},
+             {"--no-temporal", nullptr},
+             {"--largest-component", nullptr},
+             {"--fps", "N"},
+             {"--threads", "N"},
+             {"--preset", "NAME"}},
+            kHelp, argc, argv);
+  if (!args.has("--output")) args.usage_error("missing -o OUT.giv");
+  if (args.positional().empty()) args.usage_error("missing INPUT (mesh files, a directory or a glob)");
+  const std::string out = args.str("--output");
+
+  EncoderOptions o;
+  if (args.has("--tiers")) {
+    o.tiers.clear();
+    for (const std::string& t : args.list("--tiers")) {
+      try {
+        o.tiers.push_back(int(parse_integer(t, 3, 4096, "--tiers")));
+      } catch (const Failure& f) {
+        args.usage_error(f.message);
+      }
+    }
+    if (o.tiers.size() > 8) args.usage_error("--tiers: at most 8 tiers");
+  }
+  o.bit_depth = int(args.integer("--bits", 8, 10, 10));
+  if (o.bit_depth != 8 && o.bit_depth != 10)
+    args.usage_error("--bits: '" + args.str("--bits") + "' is not 8 or 10");
+  const int rate_options = args.has("--qp") + args.has("--crf") + args.has("--bitrate");
+  if (rate_options > 1) args.usage_error("--qp, --crf and --bitrate exclude each other");
+  if (rate_options && args.flag("--lossless"))
+    args.usage_error("--lossless excludes --qp, --crf and --bitrate");
+  if (args.has("--qp")) o.rate = EncoderOptions::Rate::kQp;
+  o.qp = int(args.integer("--qp", 0, 51, o.qp));
+  if (args.has("--crf")) o.rate = EncoderOptions::Rate::kCrf;
+  o.crf = args.number("--crf", 0, 51, o.crf);
+  if (args.has("--bitrate")) o.rate = EncoderOptions::Rate::kBitrate;
+  o.bitrate_kbps = int(args.integer("--bitrate", 1, 10000000, o.bitrate_kbps));
+  o.lossless = args.flag("--lossless");
+  o.gop = int(args.integer("--gop", 1, 100000, o.gop));
+  o.temporal = !args.flag("--no-temporal");
+  o.largest_component = args.flag("--largest-component");
+  o.fps_num = uint32_t(args.integer("--fps", 1, 1000, o.fps_num));
+  o.fps_den = 1;
+  o.threads = int(args.integer("--threads", 1, 2, o.threads));
+  o.preset = args.str("--preset", o.preset);
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                         "medium",    "slow",      "slower",   "veryslow"};
+  bool known_preset = false;
+  for (const char* p : kPresets) known_preset |= o.preset == p;
+  if (!known_preset) args.usage_error("--preset: '" + o.preset + "' is not an x264 preset");
+
+  const std::vector<std::string> inputs = expand_inputs(args.positional());
+  o.frame_count_hint = uint32_t(inputs.size());
+
+  // Read the first frame before creating the output, so a bad input leaves no file behind.
+  enc::TriMesh mesh;
+  check(enc::read_mesh(inputs[0], &mesh));
+
+  writer::FileSink sink(out);
+  if (!sink.ok()) fail(kExitIo, "cannot create '" + out + "': " + std::strerror(errno));
+  bool keep_output = false;
+  struct Cleanup {
+    const std::string& path;
+    bool& keep;
+    ~Cleanup() {
+      if (!keep) {
+        std::error_code ec;
+        std::filesystem::remove(path, ec);
+      }
+    }
+  } cleanup{out, keep_output};
+
+  Progress progress("encode", long(inputs.size()));
+  std::mutex warn_mutex;
+  o.progress = [&](const FrameStats& s) {
+    if (!s.warnings.empty()) {
+      std::lock_guard<std::mutex> lock(warn_mutex);
+      progress.finish();
+      std::fprintf(stderr, "warning: %s: %s\n", s.source_name.c_str(), s.warnings.c_str());
+    }
+    progress.update(s.frame + 1, std::to_string(s.vertices) + " vertices" +
+                                     (s.new_layout ? ", new layout" : ""));
+  };
+  auto created = Encoder::create(o, sink.sink(), sink.patch());
+  check(created.status());
+  std::unique_ptr<Encoder> encoder = std::move(created.value());
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    if (i > 0) check(enc::read_mesh(inputs[i], &mesh));
+    check(encoder->add_frame(mesh, inputs[i]));
+  }
+  check(encoder->finish());
+  if (!sink.close()) fail(kExitIo, "cannot write '" + out + "'");
+  progress.finish();
+  keep_output = true;
+
+  const EncoderSummary& sum = encoder->summary();
+  const uint64_t bytes = file_size(out);
+  const double secs = sum.seconds > 0 ? sum.seconds : progress.seconds();
+  std::printf("encode: %d frames -> %s: %s (%llu bytes), %d segment(s), %d layout(s)\n", sum.frames,
+              out.c_str(), human_bytes(bytes).c_str(), static_cast<unsigned long long>(bytes),
+              sum.segments, sum.layouts);
+  for (size_t t = 0; t < o.tiers.size(); ++t) {
+    const uint64_t tb = t < sum.tier_bytes.size() ? sum.tier_bytes[t] : 0;
+    std::printf("  tier %zu: %dx%d %d-bit: %llu bytes (%.0f B/frame)\n", t, o.tiers[t], o.tiers[t],
+                o.bit_depth, static_cast<unsigned long long>(tb),
+                sum.frames ? double(tb) / sum.frames : 0.0);
+  }
+  std::printf("  %.1f s, %.2f frames/s\n", secs, secs > 0 ? sum.frames / secs : 0.0);
+  return kExitOk;
+}
+
+}  // namespace giv::cli
