@@ -3,6 +3,7 @@
 // Target (docs): >= 5000 frames/s at N = 128 without normals on one core.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -126,7 +127,15 @@ void BM_Run(benchmark::State& state) {
 BENCHMARK(BM_Run)
     ->ArgNames({"N", "normals", "tree"})
     ->ArgsProduct({{64, 128, 256}, {0, 1}, {0, 1}})
-    ->Unit(benchmark::kMicrosecond);
+    ->Unit(benchmark::kMicrosecond)
+    // On a shared machine, run with --benchmark_repetitions=N: "min" is the least disturbed time
+    // (read the rates from "max").
+    ->ComputeStatistics("min", [](const std::vector<double>& v) {
+      return *std::min_element(v.begin(), v.end());
+    })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) {
+      return *std::max_element(v.begin(), v.end());
+    });
 
 void BM_Prepare(benchmark::State& state) {
   const uint32_t n = uint32_t(state.range(0));

@@ -788,14 +788,18 @@ TEST(Reconstruct, RunRejectsBadArguments) {
   expect(GIV_ERR_CORRUPT, "extent nan", [](M, P, R f) { f.extent = std::nanf(""); });
   expect(GIV_ERR_CORRUPT, "origin inf", [](M, P, R f) { f.origin[1] = INFINITY; });
 
-  // 10-bit samples must be < 1024, anywhere in the picture.
+  // 10-bit samples must be < 1024, anywhere in the picture: interior, welded border samples, the
+  // pole corners (which fold away and are not output), both mates.
+  const uint32_t spots[][2] = {{4, 5}, {0, 0}, {n - 1, n - 1}, {3, 0}, {0, 3}, {n - 1, 2}, {1, 1}};
   for (int c = 0; c < 3; ++c) {
-    TestPicture bad = tp;
-    bad.at(c, 4, 5) = 1024;
-    Picture bp = bad.view();
-    OutBuffers o(n, false);
-    EXPECT_EQ(r.run(bp, rec, &o.out, &msg), GIV_ERR_CORRUPT) << c;
-    EXPECT_EQ(o.out.triangle_count, 0u);
+    for (const auto& xy : spots) {
+      TestPicture bad = tp;
+      bad.at(c, xy[0], xy[1]) = uint16_t(1024 + 77 * c);
+      Picture bp = bad.view();
+      OutBuffers o(n, false);
+      EXPECT_EQ(r.run(bp, rec, &o.out, &msg), GIV_ERR_CORRUPT) << c << " " << xy[0] << "," << xy[1];
+      EXPECT_EQ(o.out.triangle_count, 0u);
+    }
   }
   // Larger buffers than needed are fine.
   OutBuffers big(n + 1, true);
