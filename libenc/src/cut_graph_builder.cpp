@@ -98,6 +98,7 @@ struct Frame {
   std::vector<char> in_graph;
   std::vector<char> cut_edge;
   std::vector<std::pair<int, double>> edge_key;  // (addition index or -1 for rho0, position)
+  std::vector<int> edge_from;  // the endpoint nearer the start of its addition / loop
   std::vector<int> rho0;                         // vertices of the handle loops
   std::vector<int> rho0_nodes;                   // their branch vertices, in loop order
   std::vector<Addition> adds;
@@ -163,6 +164,7 @@ void add_path_to_graph(Frame* fr, const std::vector<int>& path, int add_index) {
     if (e < 0) continue;
     fr->cut_edge[e] = 1;
     fr->edge_key[e] = {add_index, static_cast<double>(i)};
+    fr->edge_from[e] = path[i - 1];
   }
 }
 
@@ -176,6 +178,7 @@ void add_hole_loop(Frame* fr, int hole, int attach, int add_index) {
     const int e = le[(start + i) % n];
     fr->cut_edge[e] = 1;
     fr->edge_key[e] = {add_index, 1e7 + i};
+    fr->edge_from[e] = loop[(start + i) % n];
   }
   fr->in_graph[attach] = 1;
   fr->hole_linked[hole] = 1;
@@ -785,16 +788,13 @@ Status assemble(const Frame& fr, CutGraph* out) {
       return Status(StatusCode::kInternal, "cut graph: a cycle without nodes");
     }
   }
-  // Orient each chain so its key increases from start to end (attachment side first).
+  // Orient each chain like its addition / loop (attachment side first).
   for (auto& c : chains) {
     const auto& vs = c.path.vertices;
-    if (vs.size() >= 3) {
-      const auto k_first = fr.edge_key[topo.find_edge(vs[0], vs[1])];
-      const auto k_last = fr.edge_key[topo.find_edge(vs[vs.size() - 2], vs.back())];
-      if (k_last < k_first) {
-        std::reverse(c.path.vertices.begin(), c.path.vertices.end());
-        std::swap(c.path.start_node, c.path.end_node);
-      }
+    const int e = topo.find_edge(vs[0], vs[1]);
+    if (fr.edge_from[e] != vs[0]) {
+      std::reverse(c.path.vertices.begin(), c.path.vertices.end());
+      std::swap(c.path.start_node, c.path.end_node);
     }
   }
   std::stable_sort(chains.begin(), chains.end(),
@@ -1046,6 +1046,7 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
     fr.in_graph.assign(fr.nv, 0);
     fr.cut_edge.assign(topo.edges.size(), 0);
     fr.edge_key.assign(topo.edges.size(), {0, 0.0});
+    fr.edge_from.assign(topo.edges.size(), -1);
     fr.adds.clear();
     fr.rho0.clear();
     fr.rho0_nodes.clear();
@@ -1070,7 +1071,10 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
       for (size_t i = 1; i < loop.size(); ++i) {
         const int e = topo.find_edge(loop[i - 1], loop[i]);
         if (e < 0) continue;
-        if (!fr.cut_edge[e]) key[e] = {-1, pos};
+        if (!fr.cut_edge[e]) {
+          key[e] = {-1, pos};
+          fr.edge_from[e] = loop[i - 1];
+        }
         fr.cut_edge[e] = 1;
         pos += 1;
       }

@@ -268,3 +268,140 @@ TEST(CutGraph, Timing10k) {
 
 }  // namespace
 }  // namespace giv::enc
+
+namespace giv::enc {
+namespace {
+
+// Minimal reader for the data set's PLY files (binary little endian, float x y z, uchar-counted
+// int triangle lists). Returns false on anything else.
+bool read_samba_ply(const std::string& path, TriMesh* m) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::string line;
+  long nv = -1, nf = -1;
+  while (std::getline(in, line)) {
+    if (line.rfind("element vertex", 0) == 0) nv = std::stol(line.substr(15));
+    if (line.rfind("element face", 0) == 0) nf = std::stol(line.substr(13));
+    if (line.rfind("format", 0) == 0 && line.find("binary_little_endian") == std::string::npos) {
+      return false;
+    }
+    if (line == "end_header") break;
+  }
+  if (nv <= 0 || nf <= 0 || nv > 10000000 || nf > 20000000) return false;
+  m->V.resize(nv);
+  for (long i = 0; i < nv; ++i) {
+    float p[3];
+    if (!in.read(reinterpret_cast<char*>(p), sizeof(p))) return false;
+    m->V[i] = Eigen::Vector3d(p[0], p[1], p[2]);
+  }
+  m->F.resize(nf);
+  for (long i = 0; i < nf; ++i) {
+    unsigned char n = 0;
+    int idx[3];
+    if (!in.read(reinterpret_cast<char*>(&n), 1) || n != 3) return false;
+    if (!in.read(reinterpret_cast<char*>(idx), sizeof(idx))) return false;
+    m->F[i] = {idx[0], idx[1], idx[2]};
+  }
+  return true;
+}
+
+std::string data_dir() {
+  const char* env = std::getenv("GIV_DATA");
+  return env ? env : "../shared/data";
+}
+
+struct SambaRun {
+  int frames = 0, key_changes = 0, min_ext = 1000, max_ext = 0, temporal_frames = 0;
+  double mean_node_move = 0, max_node_move = 0;  // metres, frames with an unchanged key
+  double t_total = 0, t_mu = 0, t_feat = 0, t_match = 0, t_paths = 0;
+};
+
+SambaRun run_samba(const std::string& dir, bool temporal, int frames) {
+  CutGraphOptions o;
+  o.temporal = temporal;
+  CutGraphBuilder b(o);
+  SambaRun r;
+  uint64_t prev_key = 0;
+  std::vector<Eigen::Vector3d> prev_pos;
+  int moves = 0;
+  for (int f = 0; f < frames; ++f) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "/frame_%04d.ply", f);
+    TriMesh m;
+    if (!read_samba_ply(dir + name, &m)) break;
+    CutGraph cg;
+    CutGraphStats st;
+    const Status s = b.build(m, &cg, &st);
+    EXPECT_TRUE(s.is_ok()) << s.message();
+    if (!s.is_ok()) break;
+    expect_valid(m, cg);
+    ++r.frames;
+    r.min_ext = std::min(r.min_ext, st.extremities);
+    r.max_ext = std::max(r.max_ext, st.extremities);
+    r.temporal_frames += st.temporal_used;
+    r.t_total += st.seconds_total;
+    r.t_mu += st.seconds_mu;
+    r.t_feat += st.seconds_features;
+    r.t_match += st.seconds_match;
+    r.t_paths += st.seconds_paths;
+    if (f > 0) {
+      if (cg.structure_key != prev_key) {
+        ++r.key_changes;
+      } else {
+        for (size_t i = 0; i < cg.nodes.size(); ++i) {
+          const double d = (m.V[cg.nodes[i].vertex] - prev_pos[i]).norm();
+          r.mean_node_move += d;
+          r.max_node_move = std::max(r.max_node_move, d);
+          ++moves;
+        }
+      }
+    }
+    prev_key = cg.structure_key;
+    prev_pos.clear();
+    for (const auto& n : cg.nodes) prev_pos.push_back(m.V[n.vertex]);
+  }
+  if (moves) r.mean_node_move /= moves;
+  return r;
+}
+
+void print_run(const char* what, const SambaRun& r) {
+  const double n = std::max(r.frames, 1);
+  std::printf("%s: %d frames, extremities %d..%d, key changes %d, temporal frames %d, node move "
+              "mean %.3f max %.3f m | per frame: total %.1f ms (mu %.1f, features %.1f, match "
+              "%.1f, paths %.1f)\n",
+              what, r.frames, r.min_ext, r.max_ext, r.key_changes, r.temporal_frames,
+              r.mean_node_move, r.max_node_move, 1e3 * r.t_total / n, 1e3 * r.t_mu / n,
+              1e3 * r.t_feat / n, 1e3 * r.t_match / n, 1e3 * r.t_paths / n);
+}
+
+TEST(CutGraph, SambaStructureIsStable) {
+  const std::string dir = data_dir() + "/samba";
+  TriMesh probe;
+  if (!read_samba_ply(dir + "/frame_0000.ply", &probe)) GTEST_SKIP() << "no samba data in " << dir;
+  const SambaRun t = run_samba(dir, true, 20);
+  const SambaRun g = run_samba(dir, false, 20);
+  print_run("samba temporal", t);
+  print_run("samba baseline", g);
+  EXPECT_EQ(t.frames, 20);
+  EXPECT_GE(t.min_ext, 5);
+  EXPECT_LE(t.max_ext, 6);
+  EXPECT_EQ(t.key_changes, 0);
+}
+
+TEST(CutGraph, SambaMixedResolutionStructure) {
+  // Independently decimated frames (different connectivity every frame): the paper's setting.
+  for (const char* sub : {"/samba-fixed1000", "/samba-mixed"}) {
+    const std::string dir = data_dir() + sub;
+    TriMesh probe;
+    if (!read_samba_ply(dir + "/frame_0000.ply", &probe)) GTEST_SKIP() << "no data in " << dir;
+    const SambaRun t = run_samba(dir, true, 20);
+    const SambaRun g = run_samba(dir, false, 20);
+    print_run((std::string(sub + 1) + " temporal").c_str(), t);
+    print_run((std::string(sub + 1) + " baseline").c_str(), g);
+    EXPECT_EQ(t.frames, 20);
+    EXPECT_LE(t.key_changes, g.key_changes);
+  }
+}
+
+}  // namespace
+}  // namespace giv::enc
