@@ -53,13 +53,14 @@ class Reconstructor {
                  std::string* message) const;
 
   static uint32_t max_vertices(uint32_t n) { return n * n; }
-  static uint32_t max_triangles(uint32_t n) { return 2 * (n - 1) * (n - 1); }
+  static uint32_t max_triangles(uint32_t n) { return n < 2 ? 0 : 2 * (n - 1) * (n - 1); }
 
   bool prepared() const { return n_ != 0; }
   uint32_t grid_size() const { return n_; }
 
  private:
-  // A quad with a welded (non-singleton) corner. Its 4 possible triangles are tri_[4k .. 4k+3]:
+  // A quad with a welded (non-singleton) corner. Its 4 possible triangles are
+  // seam_tris_[4k .. 4k+3]:
   // diagonal a-c gives 4k, 4k+1; diagonal b-d gives 4k+2, 4k+3.
   struct SeamQuad {
     uint32_t x, y;
