@@ -541,6 +541,20 @@ TEST(CApi, MemoryAndMetadataLimits) {
   o.bounded = true;
   r = decode(file, {}, o);
   EXPECT_EQ(r.final_status, GIV_END_OF_STREAM) << r.message;
+  // A long stream decodes in a budget far below its size when pushed bounded (the index, which
+  // grows with the file, is left out; the segment list costs 16 bytes per segment).
+  FileOptions fo;
+  fo.segment_frames.assign(100, 3);
+  fo.index = false;
+  const std::vector<uint8_t> big = make_file(fo);
+  s.max_memory = 8192;
+  ASSERT_GT(big.size(), 4 * s.max_memory);
+  o.bounded = true;
+  r = decode(big, {}, o);
+  EXPECT_EQ(r.final_status, GIV_END_OF_STREAM) << r.message;
+  EXPECT_NE(r.log.find("f299 s99"), std::string::npos);
+  o.bounded = false;
+  EXPECT_EQ(decode(big, {}, o).final_status, GIV_ERR_LIMIT);
   giv_default_settings(&s);
   s.max_frames = 5;
   o.bounded = false;

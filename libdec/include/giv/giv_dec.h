@@ -8,6 +8,15 @@
  * Threading: a giv_decoder is not thread-safe; use one per thread. Distinct decoders are
  * independent. No function aborts, throws or reads outside the bytes it is given, on any input.
  *
+ * Ownership: the decoder copies the bytes pushed into it (the caller may reuse its buffer at
+ * once). Pointers it returns (giv_access_unit.data, giv_decoder_last_error) point into the decoder
+ * and stay valid until the next call on that decoder. Pictures and mesh buffers belong to the
+ * caller: the decoder reads the planes and writes the mesh during giv_decoder_reconstruct only.
+ * Memory the decoder holds is bounded by giv_settings.max_memory; errors never leak it.
+ *
+ * Streaming with bounded memory: pass a `consumed` pointer to giv_decoder_push; it takes at most
+ * one chunk, and the caller pushes the rest after draining next_access_unit (see push below).
+ *
  * The decode loop (error handling shortened):
  * @code
  *   giv_settings s;
