@@ -57,7 +57,7 @@ namespace {
 constexpr uint32_t kFrameMagic = 0xFD2FB528u;
 constexpr uint32_t kSkippableMagic = 0x184D2A50u;  // low 4 bits free
 constexpr uint64_t kMaxWindow = uint64_t(1) << 27;
-constexpr size_t kSlack = 32;  // literal buffer over-read room for 16-byte copies
+constexpr size_t kSlack = 32;  // literal buffer over-read room for 32-byte copies
 
 // State that lives for one frame (tables and repeat offsets carry across its blocks).
 struct Decoder {

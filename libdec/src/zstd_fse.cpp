@@ -62,8 +62,61 @@ SeqEntry map_symbol(SeqKind kind, unsigned sym, uint16_t base, uint8_t nb) {
   }
 }
 
+// 4.1.1 FSE table construction; make(sym, base, nb) forms the entries, so sequence tables get
+// their baselines in the same pass.
+template <class Entry, class Make>
+bool build_table(const int16_t* counts, unsigned nsym, unsigned log, Entry* table, Make make,
+                 Err* err) {
+  const int size = 1 << log;
+  int high = size - 1;
+  uint16_t next[256];
+  uint8_t sym[1u << kMaxFseLog];
+  for (unsigned s = 0; s < nsym; ++s) {
+    if (counts[s] == -1) {  // "less than 1" symbols take the last cells, full-width states
+      if (high < 0) return err->corrupt("FSE table overfull");
+      sym[high--] = uint8_t(s);
+      next[s] = 1;
+    } else {
+      next[s] = uint16_t(counts[s]);
+    }
+  }
+  // Spread the other symbols with the fixed step; it visits every cell since it is odd. The
+  // symbols are first listed in order with 8-byte stores (no per-symbol loop mispredictions).
+  uint8_t list[(1u << kMaxFseLog) + 8];
+  int k = 0;
+  for (unsigned s = 0; s < nsym; ++s) {
+    const uint64_t v = 0x0101010101010101ull * s;
+    for (int i = 0; i < counts[s]; i += 8) std::memcpy(list + k + i, &v, 8);
+    k += counts[s] > 0 ? counts[s] : 0;
+  }
+  const int step = (size >> 1) + (size >> 3) + 3, mask = size - 1;
+  int pos = 0;
+  for (int i = 0; i < k; ++i) {
+    sym[pos] = list[i];
+    do pos = (pos + step) & mask;
+    while (pos > high);
+  }
+  if (pos != 0) return err->corrupt("FSE counts do not fill the table");
+  for (int u = 0; u < size; ++u) {
+    const unsigned x = next[sym[u]]++;
+    const unsigned nb = log - highbit(x);
+    table[u] = make(sym[u], uint16_t((x << nb) - unsigned(size)), uint8_t(nb));
+  }
+  return true;
+}
+
 bool build_seq_table(SeqKind kind, const int16_t* counts, unsigned nsym, unsigned log,
-                     SeqTable* t, Err* err = nullptr);
+                     SeqTable* t, Err* err) {
+  SeqEntry code[53];  // per symbol: baseline and extra bits
+  for (unsigned s = 0; s < nsym; ++s) code[s] = map_symbol(kind, s, 0, 0);
+  t->log = log;
+  return build_table(
+      counts, nsym, log, t->e,
+      [&code](unsigned s, uint16_t base, uint8_t nb) {
+        return SeqEntry{code[s].value, base, nb, code[s].extra};
+      },
+      err);
+}
 
 }  // namespace
 
@@ -116,54 +169,10 @@ size_t read_fse_counts(const uint8_t* src, size_t size, unsigned max_log, unsign
 
 bool build_fse_table(const int16_t* counts, unsigned nsym, unsigned log, FseEntry* table,
                      Err* err) {
-  const int size = 1 << log;
-  int high = size - 1;
-  uint16_t next[256];
-  for (unsigned s = 0; s < nsym; ++s) {
-    if (counts[s] == -1) {
-      if (high < 0) return err->corrupt("FSE table overfull");
-      table[high--].sym = uint8_t(s);
-      next[s] = 1;
-    } else {
-      next[s] = uint16_t(counts[s]);
-    }
-  }
-  // Spread the other symbols with the fixed step; it visits every cell since it is odd.
-  const int step = (size >> 1) + (size >> 3) + 3, mask = size - 1;
-  int pos = 0;
-  for (unsigned s = 0; s < nsym; ++s) {
-    for (int i = 0; i < counts[s]; ++i) {
-      table[pos].sym = uint8_t(s);
-      do pos = (pos + step) & mask;
-      while (pos > high);
-    }
-  }
-  if (pos != 0) return err->corrupt("FSE counts do not fill the table");
-  for (int u = 0; u < size; ++u) {
-    const unsigned x = next[table[u].sym]++;
-    const unsigned nb = log - highbit(x);
-    table[u].nb = uint8_t(nb);
-    table[u].base = uint16_t((x << nb) - unsigned(size));
-  }
-  return true;
+  return build_table(
+      counts, nsym, log, table,
+      [](unsigned s, uint16_t base, uint8_t nb) { return FseEntry{base, nb, uint8_t(s)}; }, err);
 }
-
-namespace {
-bool build_seq_table(SeqKind kind, const int16_t* counts, unsigned nsym, unsigned log,
-                     SeqTable* t, Err* err) {
-  Err unused;
-  FseEntry fse[1u << kMaxFseLog];
-  if (!build_fse_table(counts, nsym, log, fse, err ? err : &unused)) return false;
-  SeqEntry code[53];  // per symbol: baseline and extra bits
-  for (unsigned s = 0; s < nsym; ++s) code[s] = map_symbol(kind, s, 0, 0);
-  for (unsigned u = 0; u < (1u << log); ++u) {
-    const SeqEntry& c = code[fse[u].sym];
-    t->e[u] = {c.value, fse[u].base, fse[u].nb, c.extra};
-  }
-  t->log = log;
-  return true;
-}
-}  // namespace
 
 size_t read_seq_table(SeqKind kind, unsigned mode, const uint8_t* src, size_t size, SeqTable* t,
                       Err* err) {
@@ -181,7 +190,9 @@ size_t read_seq_table(SeqKind kind, unsigned mode, const uint8_t* src, size_t si
       } r;
       const int16_t* c[3] = {kLLDefault, kOFDefault, kMLDefault};
       const unsigned nsym[3] = {36, 29, 53}, log[3] = {6, 5, 6};
-      for (int k = 0; k < 3; ++k) build_seq_table(SeqKind(k), c[k], nsym[k], log[k], &r.t[k]);
+      Err unused;
+      for (int k = 0; k < 3; ++k)
+        build_seq_table(SeqKind(k), c[k], nsym[k], log[k], &r.t[k], &unused);
       return r;
     }();
     const SeqTable& p = kTables.t[kind];
