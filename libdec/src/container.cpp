@@ -43,20 +43,20 @@ giv_status parse_chunk(const uint8_t* data, size_t size, uint64_t offset, uint32
   if (size < fmt::kChunkHeaderSize) return GIV_ERR_NEED_MORE_DATA;
   const uint32_t tag = load_u32(data);
   const uint32_t payload_size = load_u32(data + 4);
-  const std::string where = "chunk at byte " + std::to_string(offset) + ": ";
+  auto where = [&] { return "chunk at byte " + std::to_string(offset) + ": "; };
   for (int i = 0; i < 4; ++i) {
     if (!is_alnum(uint8_t(tag >> (8 * i)))) {
-      *message = where + "tag " + tag_name(tag) + " is not alphanumeric (not a chunk)";
+      *message = where() + "tag " + tag_name(tag) + " is not alphanumeric (not a chunk)";
       return GIV_ERR_CORRUPT;
     }
   }
   if (!is_known(tag) && !is_ancillary(tag)) {
-    *message = tag_name(tag) + " " + where + "unknown critical chunk";
+    *message = tag_name(tag) + " " + where() + "unknown critical chunk";
     return GIV_ERR_UNSUPPORTED;
   }
   const uint32_t limit = max_chunk_size < fmt::kMaxChunkSize ? max_chunk_size : fmt::kMaxChunkSize;
   if (payload_size > limit) {
-    *message = tag_name(tag) + " " + where + "size " + std::to_string(payload_size) +
+    *message = tag_name(tag) + " " + where() + "size " + std::to_string(payload_size) +
                " > max_chunk_size " + std::to_string(limit);
     return GIV_ERR_LIMIT;
   }
@@ -74,7 +74,7 @@ giv_status parse_chunk(const uint8_t* data, size_t size, uint64_t offset, uint32
       char hex[40];
       std::snprintf(hex, sizeof hex, "CRC 0x%08X, computed 0x%08X", unsigned(stored),
                     unsigned(crc));
-      *message = tag_name(tag) + " " + where + hex;
+      *message = tag_name(tag) + " " + where() + hex;
       return GIV_ERR_CORRUPT;
     }
   }

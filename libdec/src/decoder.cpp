@@ -437,23 +437,24 @@ giv_status giv_decoder::on_access_unit(const Chunk& c) {
   AccessUnitHeader au;
   giv_status st = parse_access_unit(c.payload, c.size, uint32_t(seq.tiers.size()), &au, &message);
   if (st != GIV_OK) return chunk_error(c, st, message);
-  const std::string where = "segment " + num(seg.segment_index) + ": ";
+  auto where = [&] { return "segment " + num(seg.segment_index) + ": "; };
   if (au.tier != unit_tier)
     return chunk_error(c, GIV_ERR_CORRUPT,
-                       where + "VIDU of tier " + num(au.tier) + " while tier " + num(unit_tier) +
+                       where() + "VIDU of tier " + num(au.tier) + " while tier " + num(unit_tier) +
                            " has " + num(unit_index) + " of " + num(seg.frame_count) +
                            " access units");
   if (au.frame < seg.first_frame || au.frame - seg.first_frame >= seg.frame_count)
     return chunk_error(c, GIV_ERR_CORRUPT,
-                       where + "frame " + num(au.frame) + " outside [" + num(seg.first_frame) +
+                       where() + "frame " + num(au.frame) + " outside [" + num(seg.first_frame) +
                            ", " + num(uint64_t(seg.first_frame) + seg.frame_count) + ")");
   uint8_t& seen_frame = frame_seen[au.frame - seg.first_frame];
   if (seen_frame)
-    return chunk_error(c, GIV_ERR_CORRUPT,
-                       where + "tier " + num(au.tier) + " codes frame " + num(au.frame) + " twice");
+    return chunk_error(
+        c, GIV_ERR_CORRUPT,
+        where() + "tier " + num(au.tier) + " codes frame " + num(au.frame) + " twice");
   if (unit_index == 0 && !au.idr)
     return chunk_error(c, GIV_ERR_CORRUPT,
-                       where + "first access unit of tier " + num(au.tier) + " is not an IDR");
+                       where() + "first access unit of tier " + num(au.tier) + " is not an IDR");
   seen_frame = 1;
   if (++unit_index == seg.frame_count) {
     unit_index = 0;

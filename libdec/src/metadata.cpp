@@ -212,29 +212,29 @@ giv_status parse_layout_body(const uint8_t* raw, size_t size, uint32_t layout_id
       s.path = r.u16();
       const uint8_t flags = r.u8();
       const uint8_t reserved = r.u8();
-      const std::string seg = where + "segment " + num(i) + " ";
+      auto seg = [&] { return where + "segment " + num(i) + " "; };
       s.reversed = (flags & fmt::kLayoutSegmentReversed) != 0;
       if ((flags & ~fmt::kLayoutSegmentReversed) != 0 || reserved != 0)
-        return fail(GIV_ERR_CORRUPT, message, seg + "reserved flag bits set");
+        return fail(GIV_ERR_CORRUPT, message, seg() + "reserved flag bits set");
       if (s.start != expected_start)
         return fail(GIV_ERR_CORRUPT, message,
-                    seg + "start " + num(s.start) + ", expected " + num(expected_start));
-      if (s.length == 0) return fail(GIV_ERR_CORRUPT, message, seg + "length 0");
+                    seg() + "start " + num(s.start) + ", expected " + num(expected_start));
+      if (s.length == 0) return fail(GIV_ERR_CORRUPT, message, seg() + "length 0");
       if (uint64_t(s.start) + s.length > perimeter)
         return fail(GIV_ERR_CORRUPT, message,
-                    seg + "ends at " + num(uint64_t(s.start) + s.length) + " > perimeter " +
+                    seg() + "ends at " + num(uint64_t(s.start) + s.length) + " > perimeter " +
                         num(perimeter));
       if (s.path >= path_count)
-        return fail(GIV_ERR_CORRUPT, message, seg + "path " + num(s.path) + " >= path_count");
+        return fail(GIV_ERR_CORRUPT, message, seg() + "path " + num(s.path) + " >= path_count");
       expected_start = uint64_t(s.start) + s.length;
       if (uses[s.path] == 2)
         return fail(GIV_ERR_CORRUPT, message,
-                    seg + "path " + num(s.path) + " appears more than twice");
+                    seg() + "path " + num(s.path) + " appears more than twice");
       if (uses[s.path] == 1) {
         const fmt::LayoutSegment& mate = tl.segments[first_use[s.path]];
         if (mate.length != s.length || mate.reversed == s.reversed)
           return fail(GIV_ERR_CORRUPT, message,
-                      seg + "is not a mate of segment " + num(first_use[s.path]) +
+                      seg() + "is not a mate of segment " + num(first_use[s.path]) +
                           " (length or direction)");
       } else {
         first_use[s.path] = i;
@@ -310,15 +310,15 @@ giv_status parse_frame_records(const uint8_t* payload, size_t size, uint32_t fra
     rec.flags = body.u32();
     for (float& o : rec.origin) o = body.f32();
     rec.extent = body.f32();
-    const std::string where = "FREC record " + num(i) + ": ";
+    auto where = [&] { return "FREC record " + num(i) + ": "; };
     if (rec.layout_id != layout_id)
       return fail(GIV_ERR_CORRUPT, message,
-                  where + "layout_id " + num(rec.layout_id) + ", segment has " + num(layout_id));
-    if (rec.flags != 0) return fail(GIV_ERR_CORRUPT, message, where + "flags != 0");
+                  where() + "layout_id " + num(rec.layout_id) + ", segment has " + num(layout_id));
+    if (rec.flags != 0) return fail(GIV_ERR_CORRUPT, message, where() + "flags != 0");
     for (float o : rec.origin)
-      if (!std::isfinite(o)) return fail(GIV_ERR_CORRUPT, message, where + "origin not finite");
+      if (!std::isfinite(o)) return fail(GIV_ERR_CORRUPT, message, where() + "origin not finite");
     if (!std::isfinite(rec.extent) || !(rec.extent > 0))
-      return fail(GIV_ERR_CORRUPT, message, where + "extent not finite and > 0");
+      return fail(GIV_ERR_CORRUPT, message, where() + "extent not finite and > 0");
   }
   *out = std::move(records);
   return GIV_OK;
@@ -370,17 +370,17 @@ giv_status parse_index(const uint8_t* payload, size_t size, const fmt::SequenceH
     e.offset = r.u64();
     e.first_frame = r.u32();
     e.frame_count = r.u32();
-    const std::string where = "INDX segment " + num(s) + ": ";
+    auto where = [&] { return "INDX segment " + num(s) + ": "; };
     if (e.first_frame != frames)
       return fail(GIV_ERR_CORRUPT, message,
-                  where + "first_frame " + num(e.first_frame) + ", expected " + num(frames));
-    if (e.frame_count == 0) return fail(GIV_ERR_CORRUPT, message, where + "frame_count 0");
+                  where() + "first_frame " + num(e.first_frame) + ", expected " + num(frames));
+    if (e.frame_count == 0) return fail(GIV_ERR_CORRUPT, message, where() + "frame_count 0");
     if (s > 0 ? e.offset <= idx.segments[s - 1].offset : e.offset < fmt::kFileHeaderSize)
-      return fail(GIV_ERR_CORRUPT, message, where + "offset " + num(e.offset) + " out of order");
+      return fail(GIV_ERR_CORRUPT, message, where() + "offset " + num(e.offset) + " out of order");
     frames += e.frame_count;
     if (frames > limits.max_frames)
       return fail(GIV_ERR_LIMIT, message,
-                  where + "frames " + num(frames) + " > max_frames " + num(limits.max_frames));
+                  where() + "frames " + num(frames) + " > max_frames " + num(limits.max_frames));
   }
   if (seq.frame_count != fmt::kUnknownCount && frames != seq.frame_count)
     return fail(GIV_ERR_CORRUPT, message,
@@ -401,12 +401,14 @@ giv_status parse_index(const uint8_t* payload, size_t size, const fmt::SequenceH
         const uint32_t v = r.u32();
         idx.entries[k] = v;
         const uint32_t offset = v & ~fmt::kIndexIdrBit;
-        const std::string where =
-            "INDX segment " + num(s) + " tier " + num(t) + " entry " + num(f) + ": ";
+        auto where = [&] {
+          return "INDX segment " + num(s) + " tier " + num(t) + " entry " + num(f) + ": ";
+        };
         if (offset <= previous || offset >= span)
-          return fail(GIV_ERR_CORRUPT, message, where + "offset " + num(offset) + " out of order");
+          return fail(GIV_ERR_CORRUPT, message,
+                      where() + "offset " + num(offset) + " out of order");
         if (f == 0 && !(v & fmt::kIndexIdrBit))
-          return fail(GIV_ERR_CORRUPT, message, where + "first access unit is not an IDR");
+          return fail(GIV_ERR_CORRUPT, message, where() + "first access unit is not an IDR");
         previous = offset;
       }
     }
