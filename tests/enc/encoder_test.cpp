@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <random>
 
 #include <Eigen/Geometry>
 
 #include "h264_encoder.hpp"
+#include "mesh_io.hpp"
 #include "mesh_topology.hpp"
 #include "writer/container_writer.hpp"
 
@@ -204,6 +206,28 @@ TEST(Encoder, Deterministic) {
   EXPECT_GE(a.stats[1].temporal_mse_8bit, 0);
 }
 
+
+TEST(Encoder, LargestComponentOptionDropsTheRest) {
+  TriMesh two = synthetic_frame(0);
+  TriMesh small = icosphere(1);
+  const int off = int(two.V.size());
+  for (auto& v : small.V) two.V.push_back(v * 0.2 + Eigen::Vector3d(10, 0, 0));
+  for (auto f : small.F) two.F.push_back({f[0] + off, f[1] + off, f[2] + off});
+  std::vector<uint8_t> bytes;
+  EncoderOptions o = small_options();
+  o.largest_component = true;
+  std::vector<FrameStats> stats;
+  o.progress = [&](const FrameStats& s) { stats.push_back(s); };
+  auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+  ASSERT_TRUE(enc.is_ok());
+  const Status s = enc.value()->add_frame(two, "two.ply");
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  ASSERT_TRUE(enc.value()->finish().is_ok());
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0].vertices, int(synthetic_frame(0).V.size()));
+  EXPECT_NE(stats[0].warnings.find("dropped 1 components"), std::string::npos) << stats[0].warnings;
+}
+
 #ifdef GIV_HAVE_AVCODEC_ADAPTER
 
 struct Decoded {
@@ -280,8 +304,15 @@ TEST(Encoder, EndToEndWatertightAndClose) {
       expect_watertight(d.meshes[t], t);
       if (tier == 0 && (t == 0 || t == frames - 1)) {
         const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
-        EXPECT_LT(mean, 0.005) << "frame " << t;
-        EXPECT_LT(worst, 0.05) << "frame " << t;
+        // Both directions: decoded samples lie on the input, and the input is covered.
+        const auto [back_worst, back_mean] = distance_to_input(synthetic_frame(t), d.meshes[t]);
+        std::printf("[   info   ] frame %d: decoded->input mean %.5f max %.5f, input->decoded "
+                    "mean %.5f max %.5f (of the diagonal)\n",
+                    t, mean, worst, back_mean, back_worst);
+        EXPECT_LT(mean, 0.002) << "frame " << t;
+        EXPECT_LT(worst, 0.01) << "frame " << t;
+        EXPECT_LT(back_mean, 0.005) << "frame " << t;
+        EXPECT_LT(back_worst, 0.03) << "frame " << t;
       }
     }
   }
@@ -331,6 +362,45 @@ TEST(Encoder, IdrAtEverySegmentStart) {
     EXPECT_EQ(count, 10);
     giv_decoder_destroy(&dec);
   }
+}
+
+std::string data_dir() {
+  if (const char* d = std::getenv("GIV_DATA")) return d;
+  const auto repo = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
+  return (repo / ".." / "shared" / "data").string();
+}
+
+// Real data: the first frames of Samba at 8 bits (also covers the 8-bit path end to end).
+TEST(Encoder, SambaFramesEndToEnd) {
+  const std::string dir = data_dir() + "/samba";
+  if (!std::filesystem::exists(dir + "/frame_0000.ply")) GTEST_SKIP() << "no samba data in " << dir;
+  const int frames = 6;
+  std::vector<TriMesh> in(frames);
+  for (int t = 0; t < frames; ++t) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%04d.ply", t);
+    ASSERT_TRUE(enc::read_mesh(dir + name, &in[t]).is_ok());
+  }
+  EncoderOptions o;
+  o.tiers = {64};
+  o.bit_depth = 8;
+  o.qp = 10;
+  o.preset = "fast";
+  std::vector<uint8_t> bytes;
+  auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+  ASSERT_TRUE(enc.is_ok());
+  for (int t = 0; t < frames; ++t) {
+    const Status s = enc.value()->add_frame(in[t], "samba " + std::to_string(t));
+    ASSERT_TRUE(s.is_ok()) << s.message();
+  }
+  ASSERT_TRUE(enc.value()->finish().is_ok());
+  const Decoded d = decode(bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[t], t);
+  // Relative RMS-like check on frame 0 only (brute force distance is slow on 20k faces).
+  const auto [worst, mean] = distance_to_input(d.meshes[0], in[0]);
+  EXPECT_LT(mean, 0.02);
+  (void)worst;
 }
 
 #endif  // GIV_HAVE_AVCODEC_ADAPTER

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -183,7 +184,12 @@ TEST(MeshIo, ErrorsNameTheFile) {
 
 TEST(MeshIo, ReadsRealFrameWhenPresent) {
   const char* env = std::getenv("GIV_DATA");
-  const std::string root = env ? env : "../shared/data";
+  // Default: ../shared/data relative to the repository (this file is tests/enc/ in it).
+  const std::string root =
+      env ? env
+          : (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / ".." /
+             "shared" / "data")
+                .string();
   const std::string p = root + "/samba/frame_0000.ply";
   if (!std::ifstream(p)) GTEST_SKIP() << "no data at " << p;
   TriMesh r;
