@@ -13,18 +13,30 @@ uint64_t edge_key(int a, int b) {
   return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
 }
 
-// Vertex -> incident faces, CSR.
-struct VertexFaces {
-  std::vector<int> begin, face;
+// Outgoing halfedges per vertex, CSR: halfedge 3f+c runs from F[f][c] to F[f][c+1].
+struct OutHalfedges {
+  std::vector<int> begin, target, he;
   void build(int nv, const std::vector<std::array<int, 3>>& F) {
     begin.assign(nv + 1, 0);
     for (const auto& f : F)
       for (int v : f) ++begin[v + 1];
     std::partial_sum(begin.begin(), begin.end(), begin.begin());
-    face.resize(begin[nv]);
+    target.resize(begin[nv]);
+    he.resize(begin[nv]);
     std::vector<int> fill(begin.begin(), begin.end() - 1);
     for (int f = 0; f < int(F.size()); ++f)
-      for (int v : F[f]) face[fill[v]++] = f;
+      for (int c = 0; c < 3; ++c) {
+        const int i = fill[F[f][c]]++;
+        target[i] = F[f][(c + 1) % 3];
+        he[i] = 3 * f + c;
+      }
+  }
+  // Number of halfedges a->b; *h is the last one found.
+  int find(int a, int b, int* h) const {
+    int count = 0;
+    for (int i = begin[a]; i < begin[a + 1]; ++i)
+      if (target[i] == b) ++count, *h = he[i];
+    return count;
   }
 };
 
@@ -105,22 +117,8 @@ Status cut_open(const TriMesh& mesh, const CutGraph& cut, CutOpenResult* out) {
         return invalid("path " + std::to_string(p) + " passes through a node or another path");
   }
 
-  VertexFaces vf;
-  vf.build(nv, mesh.F);
-  // Faces containing the directed halfedge a->b, and the corner of a in the last one found.
-  auto find_halfedge = [&](int a, int b, int* face, int* corner) {
-    int count = 0;
-    for (int i = vf.begin[a]; i < vf.begin[a + 1]; ++i) {
-      const int g = vf.face[i];
-      for (int c = 0; c < 3; ++c)
-        if (mesh.F[g][c] == a && mesh.F[g][(c + 1) % 3] == b) {
-          ++count;
-          *face = g;
-          *corner = c;
-        }
-    }
-    return count;
-  };
+  OutHalfedges out_he;
+  out_he.build(nv, mesh.F);
 
   // Join the wedges of every vertex across non-cut interior edges.
   UnionFind uf(3 * nf);
@@ -128,11 +126,12 @@ Status cut_open(const TriMesh& mesh, const CutGraph& cut, CutOpenResult* out) {
   for (int f = 0; f < nf; ++f) {
     for (int c = 0; c < 3; ++c) {
       const int a = mesh.F[f][c], b = mesh.F[f][(c + 1) % 3];
-      int g = -1, cg = -1, gs = -1, cs = -1;
-      if (find_halfedge(a, b, &gs, &cs) != 1)
+      int same = -1, twin = 0;
+      if (out_he.find(a, b, &same) != 1)
         return Status(StatusCode::kBadMesh,
                       "cut_open: non-manifold or inconsistently oriented edge");
-      const int twins = find_halfedge(b, a, &g, &cg);
+      const int twins = out_he.find(b, a, &twin);
+      const int g = twin / 3, cg = twin % 3;
       if (twins > 1) return Status(StatusCode::kBadMesh, "cut_open: non-manifold edge");
       auto it = cut_edges.find(edge_key(a, b));
       if (it != cut_edges.end()) {
@@ -283,23 +282,45 @@ Status cut_open(const TriMesh& mesh, const CutGraph& cut, CutOpenResult* out) {
   return Status::ok();
 }
 
-CutMeshEditor::CutMeshEditor(CutMesh* mesh) : m_(mesh), vf_(mesh->V.size()) {
+CutMeshEditor::CutMeshEditor(CutMesh* mesh) : m_(mesh) {
+  const int nv = int(m_->V.size());
+  begin_.assign(nv + 1, 0);
+  for (const auto& f : m_->F)
+    for (int v : f) ++begin_[v + 1];
+  std::partial_sum(begin_.begin(), begin_.end(), begin_.begin());
+  face_.resize(begin_[nv]);
+  std::vector<int> fill(begin_.begin(), begin_.end() - 1);
   for (int f = 0; f < int(m_->F.size()); ++f)
-    for (int v : m_->F[f]) vf_[v].push_back(f);
+    for (int v : m_->F[f]) face_[fill[v]++] = f;
+}
+
+std::vector<int>& CutMeshEditor::faces_of(int v) {
+  auto it = touched_.find(v);
+  if (it != touched_.end()) return it->second;
+  std::vector<int>& list = touched_[v];
+  if (v + 1 < int(begin_.size()))
+    list.assign(face_.begin() + begin_[v], face_.begin() + begin_[v + 1]);
+  return list;
 }
 
 int CutMeshEditor::edge_face_count(int a, int b) const {
-  int n = 0;
-  for (int f : vf_[a]) {
-    const auto& t = m_->F[f];
-    n += (t[0] == b || t[1] == b || t[2] == b);
-  }
-  return n;
+  auto count = [&](auto first, auto last) {
+    int n = 0;
+    for (auto it = first; it != last; ++it) {
+      const auto& t = m_->F[*it];
+      n += (t[0] == b || t[1] == b || t[2] == b);
+    }
+    return n;
+  };
+  auto it = touched_.find(a);
+  if (it != touched_.end()) return count(it->second.begin(), it->second.end());
+  if (a + 1 >= int(begin_.size())) return 0;
+  return count(face_.begin() + begin_[a], face_.begin() + begin_[a + 1]);
 }
 
 int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos) {
   std::vector<int> faces;
-  for (int f : vf_[a]) {
+  for (int f : faces_of(a)) {
     const auto& t = m_->F[f];
     if (t[0] == b || t[1] == b || t[2] == b) faces.push_back(f);
   }
@@ -307,7 +328,6 @@ int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos) {
   const int mid = int(m_->V.size());
   m_->V.push_back(pos);
   m_->orig.push_back(-1);
-  vf_.emplace_back();
   for (int f : faces) {
     auto& t = m_->F[f];
     int i = 0;
@@ -321,11 +341,11 @@ int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos) {
     const int g = int(m_->F.size());
     t = {x, mid, o};
     m_->F.push_back({mid, y, o});
-    for (int& h : vf_[y])
+    for (int& h : faces_of(y))
       if (h == f) h = g;
-    vf_[o].push_back(g);
-    vf_[mid].push_back(f);
-    vf_[mid].push_back(g);
+    faces_of(o).push_back(g);
+    faces_of(mid).push_back(f);
+    faces_of(mid).push_back(g);
   }
   return mid;
 }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -59,8 +60,12 @@ class CutMeshEditor {
   int edge_face_count(int a, int b) const;
 
  private:
+  std::vector<int>& faces_of(int v);
+
   CutMesh* m_;
-  std::vector<std::vector<int>> vf_;  // faces around each vertex
+  // Faces around each vertex: CSR as built, copied out to `touched_` once a vertex is edited.
+  std::vector<int> begin_, face_;
+  std::unordered_map<int, std::vector<int>> touched_;
 };
 
 // Splits, at its midpoint, every interior edge whose two endpoints are both boundary vertices

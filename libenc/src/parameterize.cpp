@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numeric>
 
 namespace giv::enc {
 namespace {
@@ -55,38 +56,176 @@ double face_stretch_sq(const Eigen::Vector3d& q1, const Eigen::Vector3d& q2,
   return (ss.squaredNorm() + st.squaredNorm()) / 2;
 }
 
-// Right-preconditioned BiCGSTAB, x holds the initial guess. Returns iterations used.
-template <typename Precond>
-int bicgstab(const SpMat& a, const Precond& m, const Eigen::VectorXd& b, double tol,
-             Eigen::VectorXd* x) {
-  const double bnorm = std::max(b.norm(), 1e-300);
-  Eigen::VectorXd r = b - a * *x;
-  if (r.norm() <= tol * bnorm) return 0;
-  const Eigen::VectorXd r0 = r;
-  Eigen::VectorXd p = Eigen::VectorXd::Zero(b.size()), v = p, y, s, z, t;
-  double rho = 1, alpha = 1, omega = 1;
-  const int max_it = 1000;
-  for (int it = 1; it <= max_it; ++it) {
-    const double rho1 = r0.dot(r);
-    if (rho1 == 0) return it;
-    p = r + (rho1 / rho) * (alpha / omega) * (p - omega * v);
-    rho = rho1;
-    y = m.solve(p);
-    v = a * y;
-    alpha = rho / r0.dot(v);
-    s = r - alpha * v;
-    if (s.norm() <= tol * bnorm) {
-      *x += alpha * y;
-      return it;
+using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+// x = S^-1 b for all columns at once with an LDLT factor: one pass over L per substitution
+// instead of one per column (the solves are memory bound).
+void ldlt_solve_block(const Ldlt& f, const Block& b, Block* x) {
+  const SpMat& l = f.matrixL().nestedExpression();
+  const Eigen::VectorXd& d = f.vectorD();
+  const int n = int(b.rows()), k = int(b.cols());
+  Block y = f.permutationP() * b;
+  double* yd = y.data();  // row-major: the k values of one row are contiguous
+  const int* outer = l.outerIndexPtr();
+  const int* inner = l.innerIndexPtr();
+  const double* val = l.valuePtr();
+  const int* nnz = l.innerNonZeroPtr();
+  for (int j = 0; j < n; ++j) {
+    const double* yj = yd + size_t(j) * k;
+    const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
+    for (int p = outer[j]; p < end; ++p) {
+      if (inner[p] <= j) continue;
+      double* yr = yd + size_t(inner[p]) * k;
+      for (int c = 0; c < k; ++c) yr[c] -= val[p] * yj[c];
     }
-    z = m.solve(s);
-    t = a * z;
-    omega = t.dot(s) / std::max(t.squaredNorm(), 1e-300);
-    *x += alpha * y + omega * z;
-    r = s - omega * t;
-    if (r.norm() <= tol * bnorm) return it;
   }
-  return max_it;
+  for (int j = 0; j < n; ++j)
+    for (int c = 0; c < k; ++c) yd[size_t(j) * k + c] /= d[j];
+  for (int j = n - 1; j >= 0; --j) {
+    double* yj = yd + size_t(j) * k;
+    const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
+    for (int p = outer[j]; p < end; ++p) {
+      if (inner[p] <= j) continue;
+      const double* yr = yd + size_t(inner[p]) * k;
+      for (int c = 0; c < k; ++c) yj[c] -= val[p] * yr[c];
+    }
+  }
+  *x = f.permutationPinv() * y;
+}
+
+// out = A * in for a row-major sparse A and row-major blocks.
+void spmv_block(const RowMat& a, const Block& in, Block* out) {
+  const int n = int(a.rows()), k = int(in.cols());
+  out->resize(n, k);
+  const int* outer = a.outerIndexPtr();
+  const int* inner = a.innerIndexPtr();
+  const double* val = a.valuePtr();
+  const double* x = in.data();
+  double* y = out->data();
+  for (int i = 0; i < n; ++i) {
+    double* yi = y + size_t(i) * k;
+    for (int c = 0; c < k; ++c) yi[c] = 0;
+    for (int p = outer[i]; p < outer[i + 1]; ++p) {
+      const double* xj = x + size_t(inner[p]) * k;
+      for (int c = 0; c < k; ++c) yi[c] += val[p] * xj[c];
+    }
+  }
+}
+
+// Right-preconditioned BiCGSTAB on all columns in lockstep (one fused preconditioner application
+// per step for every column). x holds the initial guess. Returns the number of steps.
+int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Block* x) {
+  const int k = int(b.cols());
+  Eigen::ArrayXd bnorm(k), rho = Eigen::ArrayXd::Ones(k), alpha = rho, omega = rho;
+  for (int c = 0; c < k; ++c) bnorm[c] = std::max(b.col(c).norm(), 1e-300);
+  Block r;
+  spmv_block(a, *x, &r);
+  r = b - r;
+  const Block r0 = r;
+  Block p = Block::Zero(b.rows(), k), v = p, y, s, z, t;
+  std::vector<char> active(k);
+  int left = 0;
+  for (int c = 0; c < k; ++c) left += active[c] = r.col(c).norm() > tol * bnorm[c];
+  const int max_it = 1000;
+  int it = 0;
+  while (left > 0 && it < max_it) {
+    ++it;
+    for (int c = 0; c < k; ++c) {
+      if (!active[c]) {
+        p.col(c).setZero();
+        continue;
+      }
+      const double rho1 = r0.col(c).dot(r.col(c));
+      const double beta = (rho1 / rho[c]) * (alpha[c] / omega[c]);
+      p.col(c) = r.col(c) + beta * (p.col(c) - omega[c] * v.col(c));
+      rho[c] = rho1;
+    }
+    ldlt_solve_block(m, p, &y);
+    spmv_block(a, y, &v);
+    for (int c = 0; c < k; ++c) {
+      if (!active[c]) {
+        s.resize(b.rows(), k);
+        s.col(c).setZero();
+        continue;
+      }
+      alpha[c] = rho[c] / r0.col(c).dot(v.col(c));
+      s.resize(b.rows(), k);
+      s.col(c) = r.col(c) - alpha[c] * v.col(c);
+      if (s.col(c).norm() <= tol * bnorm[c]) {
+        x->col(c) += alpha[c] * y.col(c);
+        active[c] = 0, --left;
+        s.col(c).setZero();
+      }
+    }
+    if (left == 0) break;
+    ldlt_solve_block(m, s, &z);
+    spmv_block(a, z, &t);
+    for (int c = 0; c < k; ++c) {
+      if (!active[c]) continue;
+      omega[c] = t.col(c).dot(s.col(c)) / std::max(t.col(c).squaredNorm(), 1e-300);
+      x->col(c) += alpha[c] * y.col(c) + omega[c] * z.col(c);
+      r.col(c) = s.col(c) - omega[c] * t.col(c);
+      if (r.col(c).norm() <= tol * bnorm[c] || !std::isfinite(omega[c]) || omega[c] == 0)
+        active[c] = 0, --left;
+    }
+  }
+  return it;
+}
+
+// Summed directed weights W_ij per vertex i, neighbours sorted by id (CSR).
+struct Neighbours {
+  std::vector<int> begin, vertex;
+  std::vector<double> weight;
+  double find(int i, int j) const {
+    const auto first = vertex.begin() + begin[i], last = vertex.begin() + begin[i + 1];
+    const auto it = std::lower_bound(first, last, j);
+    return it != last && *it == j ? weight[it - vertex.begin()] : 0.0;
+  }
+};
+
+Neighbours neighbours(const CutMesh& m, const CornerWeights& w) {
+  const int nv = int(m.V.size());
+  std::vector<int> raw_begin(nv + 1, 0);
+  for (const auto& f : m.F)
+    for (int v : f) raw_begin[v + 1] += 2;
+  std::partial_sum(raw_begin.begin(), raw_begin.end(), raw_begin.begin());
+  std::vector<std::pair<int, double>> raw(raw_begin[nv]);
+  std::vector<int> fill(raw_begin.begin(), raw_begin.end() - 1);
+  for (size_t f = 0; f < m.F.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int i = m.F[f][c];
+      raw[fill[i]++] = {m.F[f][(c + 1) % 3], w[f][2 * c]};
+      raw[fill[i]++] = {m.F[f][(c + 2) % 3], w[f][2 * c + 1]};
+    }
+  Neighbours nb;
+  nb.begin.assign(nv + 1, 0);
+  nb.vertex.reserve(raw.size() / 2 + nv);
+  nb.weight.reserve(raw.size() / 2 + nv);
+  for (int i = 0; i < nv; ++i) {
+    auto first = raw.begin() + raw_begin[i], last = raw.begin() + raw_begin[i + 1];
+    std::sort(first, last, [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (auto it = first; it != last; ++it) {
+      if (!nb.vertex.empty() && int(nb.vertex.size()) > nb.begin[i] &&
+          nb.vertex.back() == it->first)
+        nb.weight.back() += it->second;
+      else
+        nb.vertex.push_back(it->first), nb.weight.push_back(it->second);
+    }
+    nb.begin[i + 1] = int(nb.vertex.size());
+  }
+  return nb;
+}
+
+// Fills a compressed sparse matrix from CSR arrays (rows of RowMajor, columns of ColMajor).
+template <typename Mat>
+void fill_compressed(int n, const std::vector<int>& outer, const std::vector<int>& inner,
+                     const std::vector<double>& value, Mat* m) {
+  *m = Mat(n, n);
+  m->resizeNonZeros(Eigen::Index(inner.size()));
+  std::copy(outer.begin(), outer.end(), m->outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), m->innerIndexPtr());
+  std::copy(value.begin(), value.end(), m->valuePtr());
 }
 
 }  // namespace
@@ -161,84 +300,98 @@ Status parameterize(const CutMesh& mesh,
   std::vector<std::vector<Eigen::Vector2d>> best;
   double best_stretch = std::numeric_limits<double>::infinity();
   int best_flips = std::numeric_limits<int>::max();
-  std::vector<Eigen::Triplet<double>> trip, sym;
   for (int iter = 0; iter <= options.stretch_iterations; ++iter) {
-    // Rows of free vertices: sum_j w_ij (u_i - u_j) = 0, fixed neighbours to the right-hand side.
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 2 * tiers);
-    trip.clear();
-    sym.clear();
-    trip.reserve(size_t(9) * mesh.F.size());
-    for (size_t f = 0; f < mesh.F.size(); ++f) {
-      for (int c = 0; c < 3; ++c) {
-        const int i = mesh.F[f][c], ri = row[i];
-        for (int k = 0; k < 2; ++k) {
-          const int j = mesh.F[f][(c + 1 + k) % 3], rj = row[j];
-          const double wij = w[f][2 * c + k];
-          if (ri >= 0) {
-            trip.emplace_back(ri, ri, wij);
-            if (rj >= 0) {
-              trip.emplace_back(ri, rj, -wij);
-            } else {
-              for (int t = 0; t < tiers; ++t) {
-                rhs(ri, 2 * t) += wij * (*uv)[t][j].x();
-                rhs(ri, 2 * t + 1) += wij * (*uv)[t][j].y();
-              }
-            }
+    // Rows of free vertices: sum_j W_ij (u_i - u_j) = 0, fixed neighbours to the right-hand side.
+    // The symmetrized matrix S (weights (W_ij + W_ji)/2) has the same pattern; it is the system
+    // itself for Tutte and the preconditioner for mean value weights.
+    const Neighbours nb = neighbours(mesh, w);
+    Block rhs = Block::Zero(n, 2 * tiers);
+    std::vector<int> outer(n + 1, 0), inner;
+    std::vector<double> aval, sval;
+    inner.reserve(nb.vertex.size() + n);
+    aval.reserve(nb.vertex.size() + n);
+    sval.reserve(nb.vertex.size() + n);
+    for (int i = 0; i < nv; ++i) {
+      const int ri = row[i];
+      if (ri < 0) continue;
+      double adiag = 0, sdiag = 0;
+      size_t diag_at = 0;
+      bool diag_done = false;
+      for (int q = nb.begin[i]; q < nb.begin[i + 1]; ++q) {
+        const int j = nb.vertex[q], rj = row[j];
+        const double wij = nb.weight[q], sij = 0.5 * (wij + nb.find(j, i));
+        adiag += wij;
+        sdiag += sij;
+        if (rj < 0) {
+          for (int t = 0; t < tiers; ++t) {
+            rhs(ri, 2 * t) += wij * (*uv)[t][j].x();
+            rhs(ri, 2 * t + 1) += wij * (*uv)[t][j].y();
           }
-          if (solver == ParamOptions::Solver::kBiCGSTABLDLT) {
-            const double s = 0.5 * wij;
-            if (ri >= 0) sym.emplace_back(ri, ri, s);
-            if (rj >= 0) sym.emplace_back(rj, rj, s);
-            if (ri >= 0 && rj >= 0) sym.emplace_back(ri, rj, -s), sym.emplace_back(rj, ri, -s);
-          }
+          continue;
         }
+        // Rows are numbered in vertex order, so columns stay sorted; the diagonal goes in place.
+        if (!diag_done && rj > ri) {
+          diag_at = inner.size();
+          inner.push_back(ri), aval.push_back(0), sval.push_back(0);
+          diag_done = true;
+        }
+        inner.push_back(rj), aval.push_back(-wij), sval.push_back(-sij);
       }
+      if (!diag_done) {
+        diag_at = inner.size();
+        inner.push_back(ri), aval.push_back(0), sval.push_back(0);
+      }
+      aval[diag_at] = adiag;
+      sval[diag_at] = sdiag;
+      outer[ri + 1] = int(inner.size());
     }
-    Eigen::MatrixXd x(n, 2 * tiers);
+    Block x(n, 2 * tiers);
     if (n > 0) {
-      SpMat a(n, n);
-      a.setFromTriplets(trip.begin(), trip.end());
+      RowMat a;
+      fill_compressed(n, outer, inner, aval, &a);
       switch (solver) {
         case ParamOptions::Solver::kLDLT: {
-          Ldlt ldlt(a);
+          SpMat sm;
+          fill_compressed(n, outer, inner, sval, &sm);  // == A for Tutte weights
+          Ldlt ldlt(sm);
           if (ldlt.info() != Eigen::Success)
             return Status(StatusCode::kInternal, "parameterize: LDLT factorization failed");
-          x = ldlt.solve(rhs);
+          ldlt_solve_block(ldlt, rhs, &x);
           break;
         }
         case ParamOptions::Solver::kSparseLU: {
+          const SpMat ac = a;
           Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
-          lu.analyzePattern(a);
-          lu.factorize(a);
+          lu.analyzePattern(ac);
+          lu.factorize(ac);
           if (lu.info() != Eigen::Success)
             return Status(StatusCode::kInternal, "parameterize: LU factorization failed");
-          x = lu.solve(rhs);
+          const Eigen::MatrixXd xs = lu.solve(Eigen::MatrixXd(rhs));
+          x = xs;
           break;
         }
         case ParamOptions::Solver::kBiCGSTABILUT: {
+          const SpMat ac = a;
           Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> bi;
           bi.setTolerance(options.tolerance);
-          bi.compute(a);
+          bi.compute(ac);
           if (bi.info() != Eigen::Success)
             return Status(StatusCode::kInternal, "parameterize: ILUT failed");
           for (int c = 0; c < 2 * tiers; ++c) {
-            x.col(c) = bi.solve(rhs.col(c));
+            x.col(c) = bi.solve(Eigen::VectorXd(rhs.col(c)));
             stats->iterations += int(bi.iterations());
           }
           break;
         }
         default: {
-          SpMat s(n, n);
-          s.setFromTriplets(sym.begin(), sym.end());
-          Ldlt pre(s);
+          SpMat sm;
+          fill_compressed(n, outer, inner, sval, &sm);
+          Ldlt pre(sm);
           if (pre.info() != Eigen::Success)
             return Status(StatusCode::kInternal,
                           "parameterize: preconditioner factorization failed");
-          for (int c = 0; c < 2 * tiers; ++c) {
-            Eigen::VectorXd xc = pre.solve(rhs.col(c));
-            stats->iterations += bicgstab(a, pre, rhs.col(c), options.tolerance, &xc);
-            x.col(c) = xc;
-          }
+          ldlt_solve_block(pre, rhs, &x);
+          stats->iterations += bicgstab_block(a, pre, rhs, options.tolerance, &x);
         }
       }
       if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");

@@ -1,6 +1,7 @@
 #include "parameterize.hpp"
 
 #include <gtest/gtest.h>
+#include <time.h>
 
 #include <chrono>
 #include <iostream>
@@ -193,15 +194,17 @@ TEST(Parameterize, SolverTimings10k) {
     o.solver = c.s;
     std::vector<std::vector<Eigen::Vector2d>> uv;
     ParamStats st;
+    // Thread CPU time: wall time is meaningless on the shared 2-core machine.
     double best = 1e9;
     for (int rep = 0; rep < 3; ++rep) {
-      const auto t0 = std::chrono::steady_clock::now();
+      timespec t0, t1;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
       ASSERT_TRUE(parameterize(d.cut.mesh, d.boundary, o, &uv, &st).is_ok());
-      best = std::min(best,
-                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+      best = std::min(best, double(t1.tv_sec - t0.tv_sec) + 1e-9 * double(t1.tv_nsec - t0.tv_nsec));
     }
     EXPECT_EQ(st.flipped, 0) << c.name;
-    std::cout << c.name << ": " << 1e3 * best << " ms, " << d.cut.mesh.V.size() << " vertices, "
+    std::cout << c.name << ": " << 1e3 * best << " ms cpu, " << d.cut.mesh.V.size() << " vertices, "
               << st.iterations << " iterations, flips " << st.flipped << ", zero-area "
               << st.zero_area << ", stretch " << st.stretch_l2 << "\n";
   }
