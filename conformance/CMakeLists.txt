@@ -20,6 +20,10 @@ set_tests_properties(conformance_md5_self_test conformance_vectors conformance_m
                      PROPERTIES LABELS conformance TIMEOUT 300)
 
 if(TARGET giv_writer)
+  set(GIV_CONF_CLI "")
+  if(TARGET giv)
+    set(GIV_CONF_CLI $<TARGET_FILE:giv>)
+  endif()
   pkg_check_modules(CONF_AV IMPORTED_TARGET libavcodec libavutil)
   add_executable(giv_conformance_gen make_vectors.cpp ${PROJECT_SOURCE_DIR}/libenc/src/h264_encoder.cpp)
   target_include_directories(giv_conformance_gen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
@@ -30,7 +34,7 @@ if(TARGET giv_writer)
   # The committed vectors must be what the recipes produce today (regenerate on purpose with
   # conformance/generate.sh --update).
   add_test(NAME conformance_recipes_unchanged
-           COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:giv_conformance_gen>
+           COMMAND ${CMAKE_COMMAND} -DGEN=$<TARGET_FILE:giv_conformance_gen> -DGIV=${GIV_CONF_CLI}
                    -DSRC=${GIV_CONF_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/regen
                    -P ${GIV_CONF_DIR}/compare_regen.cmake)
   set_tests_properties(conformance_recipes_unchanged PROPERTIES LABELS conformance TIMEOUT 600)

@@ -12,6 +12,7 @@
 #include <zstd.h>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -202,6 +203,71 @@ bool decode_tier(const std::vector<std::vector<uint8_t>>& aus, const std::vector
   return got == aus.size();
 }
 
+// Writes DIR/stream.giv and DIR/test.json; meshes from the reference reconstruction.
+std::vector<uint8_t> emit_vector(const Recipe& r, const std::string& recipe,
+                                 const std::vector<uint8_t>& file, uint32_t total,
+                                 const std::vector<std::string>& layout_md5,
+                                 const std::vector<std::string>& record_md5,
+                                 const std::vector<uint32_t>& au_count, std::vector<Md5>& container,
+                                 std::vector<std::map<uint32_t, Frame>>& frames,
+                                 std::map<uint32_t, fmt::Layout>& frame_layout,
+                                 std::map<uint32_t, fmt::FrameRecord>& frame_record,
+                                 const fs::path& dir) {
+  // test.json
+  std::string j = "{\n  \"id\": " + json_str(r.id) + ",\n  \"description\": " +
+                  json_str(r.description) + ",\n  \"spec\": [";
+  for (size_t i = 0; i < r.spec.size(); ++i) j += (i ? ", " : "") + json_str(r.spec[i]);
+  j += "],\n  \"recipe\": " + json_str(recipe) + ",\n";
+  j += "  \"stream_md5\": " + json_str(Md5::of(file.data(), file.size())) + ",\n";
+  j += "  \"stream_bytes\": " + std::to_string(file.size()) + ",\n";
+  j += "  \"frame_count\": " + std::to_string(r.live ? 0xFFFFFFFFu : total) + ",\n";
+  j += "  \"frames_decoded\": " + std::to_string(total) + ",\n";
+  j += "  \"segments\": " + std::to_string(r.segments.size()) + ",\n";
+  j += "  \"has_index\": " + std::string(r.live ? "false" : "true") + ",\n";
+  j += "  \"lossless\": " + std::string(r.lossless ? "true" : "false") + ",\n";
+  j += "  \"metadata\": {\"layouts\": [";
+  for (size_t i = 0; i < layout_md5.size(); ++i) j += (i ? ", " : "") + json_str(layout_md5[i]);
+  j += "], \"frame_records\": [";
+  for (size_t i = 0; i < record_md5.size(); ++i) j += (i ? ", " : "") + json_str(record_md5[i]);
+  j += "]},\n  \"tiers\": [\n";
+  for (size_t t = 0; t < r.tiers.size(); ++t) {
+    const TierSpec& ts = r.tiers[t];
+    j += "    {\"tier\": " + std::to_string(t) + ", \"grid_size\": " + std::to_string(ts.n) +
+         ", \"bit_depth\": " + std::to_string(ts.bits) +
+         ", \"access_units\": " + std::to_string(au_count[t]) +
+         ", \"container_md5\": " + json_str(container[t].hex()) + ",\n     \"frames\": [\n";
+    size_t k = 0;
+    for (auto& [fi, fr] : frames[t]) {
+      if (r.lossless && !fr.source.plane[0].empty())
+        for (int c = 0; c < 3; ++c) {
+          std::vector<uint32_t> src(fr.source.plane[c].begin(), fr.source.plane[c].end());
+          if (src != fr.decoded[c]) {
+            std::fprintf(stderr, "%s: lossless frame %u plane %d differs from its source\n",
+                         r.id.c_str(), fi, c);
+            return {};
+          }
+        }
+      giv::fuzz::RefMesh mesh;
+      if (!giv::fuzz::reference_reconstruct(frame_layout[fi], t, ts.n, ts.bits, fr.decoded,
+                                            frame_record[fi], &mesh))
+        return {};
+      uint32_t nv, nt;
+      const std::string mh = mesh_md5(mesh, &nv, &nt);
+      j += "       {\"frame\": " + std::to_string(fi) + ", \"planes\": [";
+      for (int c = 0; c < 3; ++c) j += (c ? ", " : "") + json_str(plane_md5(fr.decoded[c], ts.bits));
+      j += "], \"mesh\": " + json_str(mh) + ", \"vertices\": " + std::to_string(nv) +
+           ", \"triangles\": " + std::to_string(nt) + "}";
+      j += ++k < frames[t].size() ? ",\n" : "\n";
+    }
+    j += "     ]}";
+    j += t + 1 < r.tiers.size() ? ",\n" : "\n";
+  }
+  j += "  ]\n}\n";
+  fs::create_directories(dir);
+  if (!write_file(dir / "stream.giv", file) || !write_text(dir / "test.json", j)) return {};
+  return file;
+}
+
 // Builds one vector; returns the file bytes (empty on failure) and writes test.json.
 std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
   fmt::SequenceHeader seq;
@@ -312,59 +378,8 @@ std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
     std::fprintf(stderr, "%s: writer: %s\n", r.id.c_str(), w.error().c_str());
     return {};
   }
-  // test.json
-  std::string j = "{\n  \"id\": " + json_str(r.id) + ",\n  \"description\": " +
-                  json_str(r.description) + ",\n  \"spec\": [";
-  for (size_t i = 0; i < r.spec.size(); ++i) j += (i ? ", " : "") + json_str(r.spec[i]);
-  j += "],\n  \"recipe\": " + json_str("giv_conformance_gen " + r.id) + ",\n";
-  j += "  \"stream_md5\": " + json_str(Md5::of(file.data(), file.size())) + ",\n";
-  j += "  \"stream_bytes\": " + std::to_string(file.size()) + ",\n";
-  j += "  \"frame_count\": " + std::to_string(r.live ? 0xFFFFFFFFu : total) + ",\n";
-  j += "  \"frames_decoded\": " + std::to_string(total) + ",\n";
-  j += "  \"segments\": " + std::to_string(r.segments.size()) + ",\n";
-  j += "  \"has_index\": " + std::string(r.live ? "false" : "true") + ",\n";
-  j += "  \"lossless\": " + std::string(r.lossless ? "true" : "false") + ",\n";
-  j += "  \"metadata\": {\"layouts\": [";
-  for (size_t i = 0; i < layout_md5.size(); ++i) j += (i ? ", " : "") + json_str(layout_md5[i]);
-  j += "], \"frame_records\": [";
-  for (size_t i = 0; i < record_md5.size(); ++i) j += (i ? ", " : "") + json_str(record_md5[i]);
-  j += "]},\n  \"tiers\": [\n";
-  for (size_t t = 0; t < r.tiers.size(); ++t) {
-    const TierSpec& ts = r.tiers[t];
-    j += "    {\"tier\": " + std::to_string(t) + ", \"grid_size\": " + std::to_string(ts.n) +
-         ", \"bit_depth\": " + std::to_string(ts.bits) +
-         ", \"access_units\": " + std::to_string(au_count[t]) +
-         ", \"container_md5\": " + json_str(container[t].hex()) + ",\n     \"frames\": [\n";
-    size_t k = 0;
-    for (auto& [fi, fr] : frames[t]) {
-      if (r.lossless)
-        for (int c = 0; c < 3; ++c) {
-          std::vector<uint32_t> src(fr.source.plane[c].begin(), fr.source.plane[c].end());
-          if (src != fr.decoded[c]) {
-            std::fprintf(stderr, "%s: lossless frame %u plane %d differs from its source\n",
-                         r.id.c_str(), fi, c);
-            return {};
-          }
-        }
-      giv::fuzz::RefMesh mesh;
-      if (!giv::fuzz::reference_reconstruct(frame_layout[fi], t, ts.n, ts.bits, fr.decoded,
-                                            frame_record[fi], &mesh))
-        return {};
-      uint32_t nv, nt;
-      const std::string mh = mesh_md5(mesh, &nv, &nt);
-      j += "       {\"frame\": " + std::to_string(fi) + ", \"planes\": [";
-      for (int c = 0; c < 3; ++c) j += (c ? ", " : "") + json_str(plane_md5(fr.decoded[c], ts.bits));
-      j += "], \"mesh\": " + json_str(mh) + ", \"vertices\": " + std::to_string(nv) +
-           ", \"triangles\": " + std::to_string(nt) + "}";
-      j += ++k < frames[t].size() ? ",\n" : "\n";
-    }
-    j += "     ]}";
-    j += t + 1 < r.tiers.size() ? ",\n" : "\n";
-  }
-  j += "  ]\n}\n";
-  fs::create_directories(dir);
-  if (!write_file(dir / "stream.giv", file) || !write_text(dir / "test.json", j)) return {};
-  return file;
+  return emit_vector(r, "giv_conformance_gen " + r.id, file, total, layout_md5, record_md5,
+                     au_count, container, frames, frame_layout, frame_record, dir);
 }
 
 std::vector<Recipe> recipes() {
@@ -640,6 +655,148 @@ bool make_rejects(const std::vector<uint8_t>& base, const fs::path& dir) {
   return write_text(dir / "expected.json", j);
 }
 
+
+// ---- Descriptor of an existing stream (encoder-made vectors) -------------------------------------
+// Parses the file with its own minimal reader (libzstd for the metadata, libavcodec for the video,
+// mesh_reference.h for the meshes): nothing here goes through libdec's parsers.
+
+uint32_t rd32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
+uint16_t rd16(const uint8_t* p) { return uint16_t(p[0] | p[1] << 8); }
+
+bool parse_layout_raw(const std::vector<uint8_t>& b, uint32_t id, fmt::Layout* l) {
+  if (b.size() < 8) return false;
+  l->id = id;
+  l->genus = b[0];
+  l->node_count = rd16(&b[2]);
+  const uint32_t paths = rd16(&b[4]), tiers = b[6];
+  size_t o = 8;
+  for (uint32_t i = 0; i < paths; ++i, o += 4) {
+    if (o + 4 > b.size()) return false;
+    l->paths.push_back({rd16(&b[o]), rd16(&b[o + 2])});
+  }
+  for (uint32_t t = 0; t < tiers; ++t) {
+    if (o + 4 > b.size()) return false;
+    fmt::TierLayout tl;
+    tl.grid_size = rd16(&b[o]);
+    const uint32_t segs = rd16(&b[o + 2]);
+    o += 4;
+    for (uint32_t i = 0; i < segs; ++i, o += 12) {
+      if (o + 12 > b.size()) return false;
+      fmt::LayoutSegment sg;
+      sg.start = rd32(&b[o]);
+      sg.length = rd32(&b[o + 4]);
+      sg.path = rd16(&b[o + 8]);
+      sg.reversed = b[o + 10] & 1;
+      tl.segments.push_back(sg);
+    }
+    l->tiers.push_back(tl);
+  }
+  return o == b.size();
+}
+
+bool unzstd(const uint8_t* p, size_t n, size_t raw_size, std::vector<uint8_t>* out) {
+  out->resize(raw_size);
+  const size_t r = ZSTD_decompress(out->data(), raw_size, p, n);
+  return !ZSTD_isError(r) && r == raw_size;
+}
+
+int describe(int argc, char** argv) {
+  // --describe STREAM OUTDIR ID DESCRIPTION SPEC,SPEC RECIPE [lossless]
+  if (argc < 8) return 2;
+  const std::string stream = argv[2], id = argv[4];
+  const fs::path dir = fs::path(argv[3]) / "vectors" / id;
+  std::vector<uint8_t> file;
+  {
+    FILE* f = std::fopen(stream.c_str(), "rb");
+    if (!f) return 1;
+    uint8_t buf[65536];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) file.insert(file.end(), buf, buf + n);
+    std::fclose(f);
+  }
+  Recipe r;
+  r.id = id;
+  r.description = argv[5];
+  for (size_t a = 0, b; a < std::strlen(argv[6]); a = b + 1) {
+    const std::string sp = argv[6];
+    b = sp.find(',', a);
+    if (b == std::string::npos) b = sp.size();
+    r.spec.push_back(sp.substr(a, b - a));
+  }
+  r.lossless = argc > 8 && std::string(argv[8]) == "lossless";
+  std::vector<std::string> layout_md5, record_md5;
+  std::map<uint32_t, fmt::Layout> layouts, frame_layout;
+  std::map<uint32_t, fmt::FrameRecord> frame_record;
+  std::vector<std::vector<std::vector<uint8_t>>> aus;
+  std::vector<std::vector<uint32_t>> au_frames;
+  uint32_t total = 0, seg_first = 0, seg_frames = 0, seg_layout = 0;
+  size_t o = fmt::kFileHeaderSize;
+  while (o + fmt::kChunkOverhead <= file.size()) {
+    const uint32_t tag = rd32(&file[o]), size = rd32(&file[o + 4]);
+    const uint8_t* p = &file[o + 8];
+    if (o + fmt::kChunkOverhead + size > file.size()) return 1;
+    if (tag == fmt::kTagSequenceHeader) {
+      total = rd32(p + 8);
+      r.live = total == fmt::kUnknownCount;
+      for (uint32_t t = 0; t < p[12]; ++t) r.tiers.push_back({rd16(p + 16 + 8 * t), p[18 + 8 * t]});
+      aus.resize(r.tiers.size());
+      au_frames.resize(r.tiers.size());
+    } else if (tag == fmt::kTagSegmentHeader) {
+      seg_first = rd32(p + 4);
+      seg_frames = rd32(p + 8);
+      seg_layout = rd32(p + 12);
+      r.segments.push_back({seg_frames, LayoutKind::kMeridian});
+    } else if (tag == fmt::kTagLayout) {
+      std::vector<uint8_t> raw;
+      fmt::Layout l;
+      if (!unzstd(p + 8, size - 8, rd32(p + 4), &raw) || !parse_layout_raw(raw, rd32(p), &l)) return 1;
+      layout_md5.push_back(Md5::of(raw.data(), raw.size()));
+      layouts[l.id] = l;
+    } else if (tag == fmt::kTagFrameRecords) {
+      std::vector<uint8_t> raw;
+      if (!unzstd(p + 4, size - 4, rd32(p), &raw) || raw.size() != size_t(seg_frames) * 24) return 1;
+      record_md5.push_back(Md5::of(raw.data(), raw.size()));
+      for (uint32_t f = 0; f < seg_frames; ++f) {
+        fmt::FrameRecord rec;
+        const uint8_t* q = &raw[size_t(f) * 24];
+        rec.layout_id = rd32(q);
+        rec.flags = rd32(q + 4);
+        for (int c = 0; c < 4; ++c) {
+          const uint32_t bits = rd32(q + 8 + 4 * c);
+          float v;
+          std::memcpy(&v, &bits, 4);
+          (c < 3 ? rec.origin[c] : rec.extent) = v;
+        }
+        frame_record[seg_first + f] = rec;
+        frame_layout[seg_first + f] = layouts[seg_layout];
+      }
+    } else if (tag == fmt::kTagAccessUnit) {
+      const uint8_t t = p[0];
+      if (t >= aus.size()) return 1;
+      aus[t].emplace_back(p + 8, p + size);
+      au_frames[t].push_back(rd32(p + 4));
+    }
+    o += fmt::kChunkOverhead + size;
+  }
+  if (r.live) total = uint32_t(frame_record.size());
+  std::vector<Md5> container(r.tiers.size());
+  std::vector<uint32_t> au_count(r.tiers.size());
+  std::vector<std::map<uint32_t, Frame>> frames(r.tiers.size());
+  for (size_t t = 0; t < r.tiers.size(); ++t) {
+    for (size_t i = 0; i < aus[t].size(); ++i) {
+      container[t].update_u32(au_frames[t][i]);
+      container[t].update_u32(uint32_t(aus[t][i].size()));
+      container[t].update(aus[t][i].data(), aus[t][i].size());
+    }
+    au_count[t] = uint32_t(aus[t].size());
+    if (!decode_tier(aus[t], au_frames[t], r.tiers[t].bits, r.tiers[t].n, &frames[t])) return 1;
+  }
+  const auto out = emit_vector(r, argv[7], file, total, layout_md5, record_md5, au_count, container,
+                               frames, frame_layout, frame_record, dir);
+  if (out.empty()) return 1;
+  std::printf("%-22s %7zu bytes\n", id.c_str(), out.size());
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -647,6 +804,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: giv_conformance_gen OUTDIR [ID...]\n");
     return 2;
   }
+  if (std::string(argv[1]) == "--describe") return describe(argc, argv);
   const fs::path out = argv[1];
   std::vector<uint8_t> base;
   int failures = 0;
