@@ -153,6 +153,26 @@ TEST(CApi, SelectTier) {
   EXPECT_NE(decode(file, {}, o).log.find("select failed"), std::string::npos);
 }
 
+TEST(CApi, TierSwitchAppliesAtTheNextSegment) {
+  const std::vector<uint8_t> file = make_file();
+  REQUIRE_WRITER(file);
+  Decoder dec;
+  ASSERT_EQ(dec.create(), GIV_OK);
+  ASSERT_EQ(dec.push(file.data(), file.size()), GIV_OK);
+  ASSERT_EQ(dec.end_of_input(), GIV_OK);
+  giv_access_unit au;
+  ASSERT_EQ(dec.next_access_unit(&au), GIV_OK);
+  EXPECT_EQ(au.tier, 0);
+  ASSERT_EQ(dec.select_tier(1), GIV_OK);
+  std::string got;
+  while (dec.next_access_unit(&au) == GIV_OK)
+    got += std::to_string(au.tier) + ":" + std::to_string(au.frame) + (au.is_idr ? "i " : " ");
+  EXPECT_EQ(got, "0:1 1:2i 1:3 1:4 1:5i ");
+  giv_sequence_info info;
+  ASSERT_EQ(dec.info(&info), GIV_OK);
+  EXPECT_EQ(info.selected_tier, 1u);
+}
+
 TEST(CApi, MaxGridSizeSelectsSmallerTierOrFails) {
   const std::vector<uint8_t> file = make_file();
   REQUIRE_WRITER(file);
