@@ -173,6 +173,98 @@ int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, B
   return it;
 }
 
+// Right-preconditioned restarted GMRES on all columns in lockstep: one fused preconditioner
+// application per Arnoldi step for every column (BiCGSTAB needs two). The preconditioned vectors
+// are kept (flexible form) so no extra solve is needed to form the update. Returns the number of
+// fused applications.
+int gmres_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Block* x) {
+  const int n = int(b.rows()), k = int(b.cols());
+  constexpr int kRestart = 40, kMaxApplications = 400;
+  std::vector<double> bnorm(k);
+  for (int c = 0; c < k; ++c) bnorm[c] = std::max(b.col(c).norm(), 1e-300);
+  Block r;
+  spmv_block(a, *x, &r);
+  r = b - r;
+  std::vector<char> active(k);
+  for (int c = 0; c < k; ++c) active[c] = r.col(c).norm() > tol * bnorm[c];
+  int apps = 0;
+  struct Column {
+    std::vector<Eigen::VectorXd> v, z;
+    Eigen::MatrixXd h;
+    Eigen::VectorXd g, cs, sn;
+    int used = 0;
+    bool run = false;
+  };
+  std::vector<Column> col(k);
+  Block vin(n, k), zb, wb;
+  while (apps < kMaxApplications && std::count(active.begin(), active.end(), 1) > 0) {
+    for (int c = 0; c < k; ++c) {
+      Column& q = col[c];
+      q.v.clear(), q.z.clear(), q.used = 0, q.run = active[c];
+      if (!q.run) continue;
+      const double beta = r.col(c).norm();
+      q.v.push_back(r.col(c) / beta);
+      q.h = Eigen::MatrixXd::Zero(kRestart + 1, kRestart);
+      q.g = Eigen::VectorXd::Zero(kRestart + 1);
+      q.g[0] = beta;
+      q.cs = q.sn = Eigen::VectorXd::Zero(kRestart);
+    }
+    for (int j = 0; j < kRestart; ++j) {
+      bool any = false;
+      for (int c = 0; c < k; ++c) {
+        if (col[c].run)
+          vin.col(c) = col[c].v[j], any = true;
+        else
+          vin.col(c).setZero();
+      }
+      if (!any) break;
+      ldlt_solve_block(m, vin, &zb);
+      spmv_block(a, zb, &wb);
+      ++apps;
+      for (int c = 0; c < k; ++c) {
+        Column& q = col[c];
+        if (!q.run) continue;
+        q.z.push_back(zb.col(c));
+        Eigen::VectorXd w = wb.col(c);
+        for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
+          q.h(i, j) = w.dot(q.v[i]);
+          w -= q.h(i, j) * q.v[i];
+        }
+        const double hn = w.norm();
+        q.h(j + 1, j) = hn;
+        for (int i = 0; i < j; ++i) {
+          const double t = q.cs[i] * q.h(i, j) + q.sn[i] * q.h(i + 1, j);
+          q.h(i + 1, j) = -q.sn[i] * q.h(i, j) + q.cs[i] * q.h(i + 1, j);
+          q.h(i, j) = t;
+        }
+        const double den = std::hypot(q.h(j, j), q.h(j + 1, j));
+        q.cs[j] = den > 0 ? q.h(j, j) / den : 1;
+        q.sn[j] = den > 0 ? q.h(j + 1, j) / den : 0;
+        q.h(j, j) = den;
+        q.h(j + 1, j) = 0;
+        q.g[j + 1] = -q.sn[j] * q.g[j];
+        q.g[j] = q.cs[j] * q.g[j];
+        q.used = j + 1;
+        if (std::abs(q.g[j + 1]) <= tol * bnorm[c] || hn <= 1e-300)
+          q.run = false;
+        else
+          q.v.push_back(w / hn);
+      }
+    }
+    for (int c = 0; c < k; ++c) {
+      Column& q = col[c];
+      if (q.used == 0) continue;
+      const Eigen::VectorXd y =
+          q.h.topLeftCorner(q.used, q.used).triangularView<Eigen::Upper>().solve(q.g.head(q.used));
+      for (int i = 0; i < q.used; ++i) x->col(c) += y[i] * q.z[i];
+    }
+    spmv_block(a, *x, &r);
+    r = b - r;
+    for (int c = 0; c < k; ++c) active[c] = active[c] && r.col(c).norm() > tol * bnorm[c];
+  }
+  return apps;
+}
+
 // Summed directed weights W_ij per vertex i, neighbours sorted by id (CSR).
 struct Neighbours {
   std::vector<int> begin, vertex;
@@ -294,7 +386,7 @@ Status parameterize(const CutMesh& mesh,
   const bool tutte = options.weights == ParamOptions::Weights::kTutte;
   ParamOptions::Solver solver = options.solver;
   if (solver == ParamOptions::Solver::kAuto || (solver == ParamOptions::Solver::kLDLT && !tutte))
-    solver = tutte ? ParamOptions::Solver::kLDLT : ParamOptions::Solver::kBiCGSTABLDLT;
+    solver = tutte ? ParamOptions::Solver::kLDLT : ParamOptions::Solver::kGMRESLDLT;
 
   CornerWeights w = base_weights(mesh, options.weights);
   std::vector<std::vector<Eigen::Vector2d>> best;
@@ -391,7 +483,9 @@ Status parameterize(const CutMesh& mesh,
             return Status(StatusCode::kInternal,
                           "parameterize: preconditioner factorization failed");
           ldlt_solve_block(pre, rhs, &x);
-          stats->iterations += bicgstab_block(a, pre, rhs, options.tolerance, &x);
+          stats->iterations += solver == ParamOptions::Solver::kGMRESLDLT
+                                   ? gmres_block(a, pre, rhs, options.tolerance, &x)
+                                   : bicgstab_block(a, pre, rhs, options.tolerance, &x);
         }
       }
       if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");
@@ -418,7 +512,7 @@ Status parameterize(const CutMesh& mesh,
     }
     if (iter == options.stretch_iterations) break;
     // Reweighted Tutte weights are no longer symmetric.
-    if (solver == ParamOptions::Solver::kLDLT) solver = ParamOptions::Solver::kBiCGSTABLDLT;
+    if (solver == ParamOptions::Solver::kLDLT) solver = ParamOptions::Solver::kGMRESLDLT;
     // Reweight by the area-weighted vertex stretch of tier 0 (Yoshizawa et al. 2004).
     std::vector<double> num(nv, 0), den(nv, 0);
     for (const auto& f : mesh.F) {

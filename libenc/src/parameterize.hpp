@@ -14,13 +14,15 @@ namespace giv::enc {
 
 struct ParamOptions {
   enum class Weights { kMeanValue, kTutte } weights = Weights::kMeanValue;
-  // kAuto: SimplicialLDLT for Tutte (symmetric); for mean value, BiCGSTAB right-preconditioned by
-  // the LDLT factorization of the symmetrized weights (fastest measured; see parameterize_test).
+  // kAuto: SimplicialLDLT for Tutte (symmetric); for mean value weights, GMRES right-preconditioned
+  // by the LDLT factorization of the symmetrized weights (fastest measured; parameterize_test).
+  // kBiCGSTABLDLT: the same preconditioner with BiCGSTAB (two applications per step).
   enum class Solver {
     kAuto,
     kSparseLU,
     kBiCGSTABILUT,
     kBiCGSTABLDLT,
+    kGMRESLDLT,
     kLDLT
   } solver = Solver::kAuto;
   int stretch_iterations = 0;  // Yoshizawa-Belyaev-Seidel reweighting w_ij /= sigma(v_j)
@@ -30,8 +32,8 @@ struct ParamOptions {
 struct ParamStats {
   int flipped = 0, zero_area = 0;  // summed over tiers, of the returned maps
   double stretch_l2 = 0;           // normalized L2 stretch (>= 1) of tier 0
-  int iterations = 0;              // iterative-solver iterations, all solves together
-  int solves = 0;                  // factorizations (1 + reweighting iterations)
+  int iterations = 0;  // iterative steps (fused over right-hand sides), all solves together
+  int solves = 0;      // factorizations (1 + reweighting iterations)
 };
 
 // Solves for every vertex's square position, once per tier: `boundary[t]` fixes (vertex, uv in grid

@@ -141,7 +141,8 @@ TEST(Parameterize, SolversAgreeWithoutFlips) {
   std::vector<std::vector<Eigen::Vector2d>> ref;
   for (auto weights : {ParamOptions::Weights::kMeanValue, ParamOptions::Weights::kTutte}) {
     for (auto solver : {ParamOptions::Solver::kSparseLU, ParamOptions::Solver::kBiCGSTABILUT,
-                        ParamOptions::Solver::kBiCGSTABLDLT, ParamOptions::Solver::kLDLT}) {
+                        ParamOptions::Solver::kBiCGSTABLDLT, ParamOptions::Solver::kGMRESLDLT,
+                        ParamOptions::Solver::kLDLT}) {
       if (solver == ParamOptions::Solver::kLDLT && weights != ParamOptions::Weights::kTutte)
         continue;
       ParamOptions o;
@@ -187,7 +188,8 @@ TEST(Parameterize, SolverTimings10k) {
       {"mvc SparseLU", ParamOptions::Weights::kMeanValue, ParamOptions::Solver::kSparseLU},
       {"mvc BiCGSTAB+ILUT", ParamOptions::Weights::kMeanValue, ParamOptions::Solver::kBiCGSTABILUT},
       {"mvc BiCGSTAB+LDLT(sym)", ParamOptions::Weights::kMeanValue,
-       ParamOptions::Solver::kBiCGSTABLDLT}};
+       ParamOptions::Solver::kBiCGSTABLDLT},
+      {"mvc GMRES+LDLT(sym)", ParamOptions::Weights::kMeanValue, ParamOptions::Solver::kGMRESLDLT}};
   for (const Case& c : cases) {
     ParamOptions o;
     o.weights = c.w;
