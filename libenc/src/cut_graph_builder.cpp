@@ -1,5 +1,6 @@
 #include "cut_graph_builder.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -218,6 +219,60 @@ void classify_attachment(const Frame& fr, int v, int count, Addition* a) {
   a->attach = kAttachRho0;
 }
 
+// An attachment a few edges from an existing node of its host would create a tiny chain whose
+// order along the host cannot be kept from frame to frame: re-route the path to that node.
+void snap_to_node(Frame* fr, Addition* a, const std::vector<char>& blocked,
+                  const std::vector<char>& terminal) {
+  const Addition& host = fr->adds[a->host];
+  const std::vector<double> harc = arc_of(*fr, host.path);
+  const int v = a->path.front();
+  double s = -1;
+  for (size_t k = 0; k < host.path.size(); ++k) {
+    if (host.path[k] == v) s = harc[k];
+  }
+  if (s < 0) return;
+  std::vector<char> is_node(fr->nv, 0);
+  is_node[fr->centre()] = 1;
+  for (const auto& ad : fr->adds) {
+    is_node[ad.path.front()] = 1;
+    is_node[ad.path.back()] = 1;
+  }
+  const double snap = std::max(3 * fr->h, 0.02 * fr->ff->scale);
+  int best = -1;
+  double best_d = snap;
+  for (size_t k = 0; k < host.path.size(); ++k) {
+    if (!is_node[host.path[k]]) continue;
+    const double d = std::abs(harc[k] - s);
+    if (d < best_d) {
+      best_d = d;
+      best = host.path[k];
+    }
+  }
+  if (best < 0) return;
+  std::vector<char> blk = blocked, target(fr->nv, 0);
+  blk[best] = 0;
+  target[best] = 1;
+  DijkstraQuery q;
+  q.sources = {a->path.back()};
+  q.blocked_vertex = &blk;
+  q.blocked_edge = &fr->boundary_edge;
+  q.target = &target;
+  q.terminal = &terminal;
+  if (a->kind == 1) q.sources = fr->topo->boundary_loops[a->hole];
+  DijkstraResult r;
+  dijkstra(*fr->topo, *fr->len, q, &r);
+  if (r.reached_target != best) return;
+  std::vector<int> p = r.path_to(best);
+  std::reverse(p.begin(), p.end());
+  if (p.size() < 2) return;
+  if (a->kind == 1 && p.back() != a->path.back()) {
+    // A hole may now be reached at another loop vertex: keep the original route then.
+    return;
+  }
+  a->path = std::move(p);
+  classify_attachment(*fr, a->path.front(), static_cast<int>(fr->adds.size()), a);
+}
+
 // Greedy construction (Eq. 4): repeatedly link the pending item closest to the graph.
 Status greedy(Frame* fr) {
   const auto& ext = fr->ff->extremities;
@@ -279,6 +334,7 @@ Status greedy(Frame* fr) {
     a.path = dr.path_to(best_v);
     if (a.path.empty()) a.path = {best_v};
     classify_attachment(*fr, a.path.front(), static_cast<int>(fr->adds.size()), &a);
+    if (a.attach == kAttachPathInterior) snap_to_node(fr, &a, blocked, terminal);
     a.arc = arc_of(*fr, a.path);
     const int idx = static_cast<int>(fr->adds.size());
     add_path_to_graph(fr, a.path, idx);
@@ -307,7 +363,8 @@ Status greedy(Frame* fr) {
 // intersection, inside the interval that keeps the previous order along the host.
 int choose_attachment(Frame* fr, const Prior& prior, int j, int tip,
                       const std::vector<int>& tip_sources, const std::vector<char>& blocked_base,
-                      const std::vector<char>& terminal) {
+                      const std::vector<char>& terminal, int* reached) {
+  *reached = -1;
   const AdditionPrior& ap = prior.adds[j];
   const double lambda = fr->opt->lambda;
   if (ap.attach == kAttachCentre) return fr->centre();
@@ -383,6 +440,7 @@ int choose_attachment(Frame* fr, const Prior& prior, int j, int tip,
   for (size_t i = 0; i < cand.size(); ++i) {
     if (cand[i] == dr.reached_target) best_s = static_cast<int>(i);
   }
+  *reached = dr.reached_target;
   if (best_s < 0) return cand[best_c];
   if (ap.attach == kAttachRho0) {
     // No arc parameter on the loops: pick the candidate minimizing the weighted distances.
@@ -480,7 +538,9 @@ std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
     lq.blocked_edge = &fr->boundary_edge;
     dijkstra(*fr->topo, *fr->len, lq, &local);
     for (int v : local.settled) {
-      if (nonlabel[v]) continue;
+      if (nonlabel[v] || std::find(labels[k].begin(), labels[k].end(), v) != labels[k].end()) {
+        continue;
+      }
       labels[k].push_back(v);
       if (static_cast<int>(labels[k].size()) >= opt.mrf_labels) break;
     }
@@ -626,12 +686,19 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match) {
       for (int v : tip_sources) terminal[v] = 0;
     }
     const auto t0 = Clock::now();
-    const int v0 = choose_attachment(fr, prior, static_cast<int>(j), tip, tip_sources, blocked,
-                                     terminal);
+    int reached = -1;
+    int v0 = choose_attachment(fr, prior, static_cast<int>(j), tip, tip_sources, blocked,
+                               terminal, &reached);
     *seconds_match += since(t0);
     if (v0 < 0) return false;
     if (ap.kind == 0) {
       a.path = mrf_path(fr, ap, v0, tip, blocked, terminal);
+      if (a.path.size() < 2 && reached >= 0 && reached != v0) {
+        // The Eq. 9 point cannot reach the tip (hemmed in by the graph): use the
+        // shortest-path intersection, which can by construction.
+        v0 = reached;
+        a.path = mrf_path(fr, ap, v0, tip, blocked, terminal);
+      }
     } else {
       // Shortest path from the attachment to the hole loop (no MRF for holes).
       std::vector<char> target(fr->nv, 0);
@@ -932,6 +999,13 @@ struct CutGraphBuilder::Impl {
   Prior prior;
   uint64_t last_key = 0;
   bool have_key = false;
+  // Connectivity cache.
+  std::vector<std::array<int, 3>> cache_F;
+  size_t cache_nv = 0;
+  std::shared_ptr<const MeshTopology> topo;
+  std::shared_ptr<const MuResult> mu;
+  std::vector<double> cache_len;
+  int mu_age = 0;
   explicit Impl(const CutGraphOptions& o) : opt(o), tracker(tracker_options(o)) {}
   static FeatureOptions tracker_options(const CutGraphOptions& o) {
     FeatureOptions f;
@@ -956,6 +1030,10 @@ void CutGraphBuilder::reset() {
   impl_->tracker.reset();
   impl_->prior = Prior();
   impl_->have_key = false;
+  impl_->topo.reset();
+  impl_->mu.reset();
+  impl_->cache_F.clear();
+  impl_->mu_age = 0;
 }
 
 Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats* stats) {
@@ -968,10 +1046,24 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
                                             std::to_string(mesh.V.size()) + " vertices, " +
                                             std::to_string(mesh.F.size()) + " faces)");
   }
-  // ---- topology and mu
+  // ---- topology and mu. Both are cached while the connectivity repeats (same face array):
+  // topology depends on it alone, and mu is intrinsic, so it barely changes under the
+  // near-isometric motion between frames; it is refreshed every mu_reuse_frames + 1 frames.
   auto t0 = Clock::now();
-  MeshTopology topo;
-  GIV_RETURN_IF_ERROR(build_topology(mesh, &topo));
+  Impl& im = *impl_;
+  const bool same_conn = im.topo && mesh.F == im.cache_F && mesh.V.size() == im.cache_nv;
+  for (size_t v = 0; v < mesh.V.size(); ++v) {
+    if (!mesh.V[v].allFinite()) {
+      return Status(StatusCode::kBadMesh, "cut graph: vertex " + std::to_string(v) + " is not finite");
+    }
+  }
+  std::shared_ptr<const MeshTopology> topo_sp = same_conn ? im.topo : nullptr;
+  if (!topo_sp) {
+    auto t = std::make_shared<MeshTopology>();
+    GIV_RETURN_IF_ERROR(build_topology(mesh, t.get()));
+    topo_sp = t;
+  }
+  const MeshTopology& topo = *topo_sp;
   if (topo.components.size() != 1) {
     return Status(StatusCode::kBadMesh, "cut graph: mesh has " +
                                             std::to_string(topo.components.size()) +
@@ -994,12 +1086,39 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   const int genus = topo.genus();
   if (genus < 0) return Status(StatusCode::kBadMesh, "cut graph: genus undefined");
   const std::vector<double> len = edge_lengths(mesh, topo);
-  MuOptions mo;
-  mo.base_coeff = opt.mu_base_coeff;
-  mo.max_bases = opt.mu_max_bases;
-  mo.threads = opt.threads;
-  MuResult mu;
-  GIV_RETURN_IF_ERROR(geodesic_integral(mesh, topo, len, mo, &mu));
+  std::shared_ptr<MuResult> mu_sp;
+  // Guard: near-isometric motion only (mean relative edge-length change and its 99th percentile).
+  bool isometric = same_conn && im.mu && im.cache_len.size() == len.size();
+  if (isometric) {
+    double num = 0, den = 0;
+    std::vector<float> rel(len.size());
+    for (size_t e = 0; e < len.size(); ++e) {
+      num += std::abs(len[e] - im.cache_len[e]);
+      den += im.cache_len[e];
+      rel[e] = static_cast<float>(std::abs(len[e] - im.cache_len[e]) /
+                                  std::max(im.cache_len[e], 1e-300));
+    }
+    const size_t k = rel.size() * 99 / 100;
+    std::nth_element(rel.begin(), rel.begin() + k, rel.end());
+    isometric = num <= 0.04 * den && rel[k] <= 0.35f;
+  }
+  if (isometric && im.mu_age < opt.mu_reuse_frames) {
+    mu_sp = std::make_shared<MuResult>(*im.mu);
+    mu_sp->area = 0;  // the scale must follow the current geometry
+    for (const auto& f : mesh.F) {
+      mu_sp->area +=
+          0.5 * (mesh.V[f[1]] - mesh.V[f[0]]).cross(mesh.V[f[2]] - mesh.V[f[0]]).norm();
+    }
+    st.mu_reused = true;
+  } else {
+    MuOptions mo;
+    mo.base_coeff = opt.mu_base_coeff;
+    mo.max_bases = opt.mu_max_bases;
+    mo.threads = opt.threads;
+    mu_sp = std::make_shared<MuResult>();
+    GIV_RETURN_IF_ERROR(geodesic_integral(mesh, topo, len, mo, mu_sp.get()));
+  }
+  const MuResult& mu = *mu_sp;
   st.bases = static_cast<int>(mu.bases.size());
   st.seconds_mu = since(t0);
 
@@ -1129,6 +1248,16 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   impl_->last_key = cg.structure_key;
   impl_->have_key = true;
   impl_->tracker = std::move(trial);
+  if (!same_conn) {
+    im.cache_F = mesh.F;
+    im.cache_nv = mesh.V.size();
+    im.topo = topo_sp;
+  }
+  im.mu_age = st.mu_reused ? im.mu_age + 1 : 0;
+  if (!st.mu_reused) {
+    im.mu = mu_sp;
+    im.cache_len = len;  // lengths mu was computed with
+  }
   if (opt.temporal) impl_->prior = make_prior(fr, cg);
   *out = std::move(cg);
   st.seconds_total = since(t_start);

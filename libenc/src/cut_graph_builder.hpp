@@ -29,7 +29,7 @@ struct CutGraphOptions {
   double lambda = 0.5;        // Eq. 9 and MRF weight of the t-1 prior vs the current shortest path
   double persistence = 0.05;  // extremity threshold on normalized mu
   double mu_base_coeff = 0.005;  // base spacing r = sqrt(coeff * area)
-  int mu_max_bases = 24;         // cap on mu bases (each is one Dijkstra); see features_test
+  int mu_max_bases = 16;  // cap on mu bases (each is one Dijkstra); 12-256 give the same tips
   int max_extremities = 16;
   double nms_radius = 0.05;   // geodesic non-maximum suppression (fraction of sqrt(area)), 0 = off
   int mrf_nodes = 8;          // K: MRF nodes per path at fractions k/K of its length
@@ -39,6 +39,9 @@ struct CutGraphOptions {
   // edge-graph Dijkstra is used (its metrication bias is consistent when the resolution is; the
   // heat factorization costs ~40-80 ms at 10k vertices). 0 = never, large = always.
   int heat_max_vertices = 0;
+  // While the face array repeats, mu is reused for this many frames before being recomputed
+  // (mu is intrinsic: near-isometric motion barely changes it). 0 = recompute every frame.
+  int mu_reuse_frames = 1;
   int threads = 2;
 };
 
@@ -48,6 +51,7 @@ struct CutGraphStats {
   double cut_length = 0;
   bool structure_changed = false;  // structure_key differs from the previous frame's
   bool temporal_used = false;      // this frame followed the previous one's additions
+  bool mu_reused = false;          // mu taken from an earlier frame with the same connectivity
   double seconds_mu = 0, seconds_features = 0, seconds_match = 0, seconds_paths = 0;
   double seconds_total = 0;
 };

@@ -36,7 +36,7 @@ struct DijkstraQuery {
 struct DijkstraResult {
   std::vector<double> dist;  // kInfDist when unreached
   std::vector<int> parent;   // previous vertex on the shortest path, -1 at sources/unreached
-  std::vector<int> settled;  // vertices in the order they were settled
+  std::vector<int> settled;  // vertices in settling order (a vertex may repeat on float ties)
   int reached_target = -1;   // the target that stopped the search, or -1
   // Vertices from the source to v (inclusive); empty if v is unreached.
   std::vector<int> path_to(int v) const;

@@ -92,9 +92,34 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
       he.push_back({key, f, i});
     }
   }
-  std::sort(he.begin(), he.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return x.key != y.key ? x.key < y.key : x.face < y.face;
-  });
+  // Counting sort by the smaller vertex (faces stay in ascending order inside a bucket), then an
+  // insertion sort of each small bucket by the larger vertex: O(n), unlike a full sort.
+  {
+    std::vector<int> start(nv + 1, 0);
+    for (const auto& h : he) ++start[(h.key >> 32) + 1];
+    for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<HalfEdge> sorted(he.size());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (const auto& h : he) sorted[fill[h.key >> 32]++] = h;
+    for (int v = 0; v < nv; ++v) {
+      for (int i = start[v] + 1; i < start[v + 1]; ++i) {
+        const HalfEdge x = sorted[i];
+        int k = i - 1;
+        while (k >= start[v] && (sorted[k].key > x.key ||
+                                 (sorted[k].key == x.key && sorted[k].face > x.face))) {
+          sorted[k + 1] = sorted[k];
+          --k;
+        }
+        sorted[k + 1] = x;
+      }
+    }
+    he.swap(sorted);
+  }
+  auto sorted_face = [&](int f) {
+    auto s = mesh.F[f];
+    std::sort(s.begin(), s.end());
+    return s;
+  };
   for (size_t i = 0; i < he.size();) {
     size_t j = i;
     while (j < he.size() && he[j].key == he[i].key) ++j;
@@ -108,6 +133,14 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
     for (size_t k = i; k < j; ++k) t.face_edge[he[k].face][he[k].corner] = id;
     if (e.num_faces == 1) t.boundary_edges.push_back(id);
     if (e.num_faces > 2) t.nonmanifold_edges.push_back(id);
+    // Duplicate faces share all their edges: comparing the faces of each edge finds them all.
+    for (size_t a = i; a + 1 < j && a < i + 8; ++a) {
+      for (size_t b = a + 1; b < j && b < i + 8; ++b) {
+        if (sorted_face(he[a].face) == sorted_face(he[b].face)) {
+          t.duplicate_faces.push_back(std::max(he[a].face, he[b].face));
+        }
+      }
+    }
     if (e.num_faces == 2) {
       t.face_adj[he[i].face][he[i].corner] = he[i + 1].face;
       t.face_adj[he[i + 1].face][he[i + 1].corner] = he[i].face;
@@ -159,22 +192,9 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
     }
   }
 
-  // Duplicate faces: identical sorted vertex triples.
-  {
-    std::vector<std::pair<std::array<int, 3>, int>> sorted;
-    sorted.reserve(nf);
-    for (int f = 0; f < nf; ++f) {
-      if (t.face_edge[f][0] < 0) continue;
-      auto s = mesh.F[f];
-      std::sort(s.begin(), s.end());
-      sorted.push_back({s, f});
-    }
-    std::sort(sorted.begin(), sorted.end());
-    for (size_t i = 1; i < sorted.size(); ++i) {
-      if (sorted[i].first == sorted[i - 1].first) t.duplicate_faces.push_back(sorted[i].second);
-    }
-    std::sort(t.duplicate_faces.begin(), t.duplicate_faces.end());
-  }
+  std::sort(t.duplicate_faces.begin(), t.duplicate_faces.end());
+  t.duplicate_faces.erase(std::unique(t.duplicate_faces.begin(), t.duplicate_faces.end()),
+                          t.duplicate_faces.end());
 
   // Zero-area faces, relative to the bounding box of the referenced vertices.
   {
