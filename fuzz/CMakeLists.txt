@@ -27,7 +27,7 @@ pkg_check_modules(FUZZ_ZSTD IMPORTED_TARGET libzstd)
 # giv_fuzz_target(NAME [REQUIRES files...] [LIBS targets...] [TARGETS targets that must exist])
 # REQUIRES: source files the target needs (it is skipped while they are absent from the tree).
 function(giv_fuzz_target name)
-  cmake_parse_arguments(F "" "" "REQUIRES;LIBS;TARGETS" ${ARGN})
+  cmake_parse_arguments(F "NO_DEC" "" "REQUIRES;LIBS;TARGETS" ${ARGN})
   foreach(f IN LISTS F_REQUIRES ITEMS fuzz/${name}.cpp)
     if(NOT EXISTS ${PROJECT_SOURCE_DIR}/${f})
       message(STATUS "fuzz: ${name} skipped (${f} missing)")
@@ -51,7 +51,11 @@ function(giv_fuzz_target name)
   target_compile_options(${name} PRIVATE -ffp-contract=off)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${PROJECT_SOURCE_DIR}/libdec/src)
-  target_link_libraries(${name} PRIVATE ${F_LIBS} ${GIV_FUZZ_DEC})
+  if(F_NO_DEC)  # links libdec through its LIBS (e.g. giv_enc): do not mix in a second copy
+    target_link_libraries(${name} PRIVATE ${F_LIBS})
+  else()
+    target_link_libraries(${name} PRIVATE ${F_LIBS} ${GIV_FUZZ_DEC})
+  endif()
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   if(GIV_BUILD_TESTS AND EXISTS ${corpus})
     if(GIV_FUZZ_ENGINE)
@@ -70,5 +74,8 @@ giv_fuzz_target(fuzz_metadata REQUIRES libdec/src/metadata.h libdec/src/metadata
 giv_fuzz_target(fuzz_reconstruct REQUIRES libdec/src/metadata.h libdec/src/reconstruct.cpp)
 giv_fuzz_target(fuzz_container REQUIRES libdec/src/decoder.cpp)
 giv_fuzz_target(fuzz_decode REQUIRES libdec/src/decoder.cpp)
-giv_fuzz_target(fuzz_roundtrip REQUIRES libenc/include/giv/encoder.hpp TARGETS giv_enc
-                LIBS giv_enc)
+giv_fuzz_target(fuzz_roundtrip NO_DEC REQUIRES libenc/include/giv/encoder.hpp
+                TARGETS giv_enc giv_dec_avcodec LIBS giv_enc giv_dec_avcodec)
+if(TARGET fuzz_roundtrip)
+  target_include_directories(fuzz_roundtrip PRIVATE ${PROJECT_SOURCE_DIR}/libenc/src)
+endif()
