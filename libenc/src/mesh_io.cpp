@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <sys/stat.h>
@@ -59,6 +60,10 @@ Status read_mesh(const std::string& path, TriMesh* out) {
                   path + ": not a mesh file (extension must be .obj, .ply, .off or .stl)");
   }
   OmMesh om;
+  // OpenMesh's halfedge structure cannot hold non-manifold faces: its importer re-adds each such
+  // face on duplicated vertices and marks them. Status lets us find and re-weld them below, so
+  // validation sees the file's real connectivity.
+  om.request_vertex_status();
   bool ok;
   {
     std::lock_guard<std::mutex> lock(om_mutex());
@@ -76,17 +81,36 @@ Status read_mesh(const std::string& path, TriMesh* out) {
   if (om.n_faces() == 0) return Status(StatusCode::kBadMesh, path + ": empty mesh (no faces)");
 
   TriMesh m;
-  m.V.resize(om.n_vertices());
+  // remap[v]: the vertex of the output for OpenMesh vertex v. Duplicates made for non-manifold
+  // faces map back to the first unmarked vertex at the same position.
+  std::vector<int> remap(om.n_vertices(), -1);
+  std::map<std::array<float, 3>, int> position_of_original;
+  bool any_marked = false;
+  for (const auto vh : om.vertices()) any_marked |= om.status(vh).fixed_nonmanifold();
   for (const auto vh : om.vertices()) {
+    if (om.status(vh).fixed_nonmanifold()) continue;
     const auto& p = om.point(vh);
-    m.V[vh.idx()] = Eigen::Vector3d(p[0], p[1], p[2]);
+    remap[vh.idx()] = static_cast<int>(m.V.size());
+    m.V.emplace_back(p[0], p[1], p[2]);
+    if (any_marked) position_of_original.emplace(std::array<float, 3>{p[0], p[1], p[2]}, remap[vh.idx()]);
+  }
+  for (const auto vh : om.vertices()) {
+    if (remap[vh.idx()] >= 0) continue;
+    const auto& p = om.point(vh);
+    const std::array<float, 3> key{p[0], p[1], p[2]};
+    auto it = position_of_original.find(key);
+    if (it == position_of_original.end()) {
+      it = position_of_original.emplace(key, static_cast<int>(m.V.size())).first;
+      m.V.emplace_back(p[0], p[1], p[2]);
+    }
+    remap[vh.idx()] = it->second;
   }
   m.F.reserve(om.n_faces());
   for (const auto fh : om.faces()) {
     std::array<int, 3> f{};
     int k = 0;
     for (const auto vh : om.fv_range(fh)) {
-      if (k < 3) f[k] = vh.idx();
+      if (k < 3) f[k] = remap[vh.idx()];
       ++k;
     }
     if (k != 3) return Status(StatusCode::kInternal, path + ": non-triangle face after import");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -259,6 +260,8 @@ TEST(H264Encoder, LossyQpEqualQualityAcrossPlanes) {
   for (size_t t = 0; t < ims.size(); ++t) {
     for (int p = 0; p < 3; ++p) mse[p] += plane_mse(ims[t], dec[t], p) / ims.size();
   }
+  std::printf("[   info   ] qp 20, 10-bit: MSE per plane %.3f %.3f %.3f LSB^2\n", mse[0], mse[1],
+              mse[2]);
   const double lo = std::min({mse[0], mse[1], mse[2]}), hi = std::max({mse[0], mse[1], mse[2]});
   EXPECT_GT(lo, 0.0);  // lossy at qp 20
   EXPECT_LT(hi, 8.0) << "MSE in LSB^2 (10-bit)";

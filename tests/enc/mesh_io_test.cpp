@@ -1,4 +1,5 @@
 #include "mesh_io.hpp"
+#include "mesh_validate.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -127,6 +128,23 @@ TEST(MeshIo, QuadsAreTriangulated) {
   TriMesh r;
   ASSERT_TRUE(read_mesh(p, &r).is_ok());
   EXPECT_EQ(r.F.size(), 2u);
+  std::remove(p.c_str());
+}
+
+// OpenMesh splits non-manifold faces off on duplicated vertices; read_mesh welds them back so the
+// file's connectivity (and its defect) reaches validation.
+TEST(MeshIo, NonManifoldFacesKeepTheirConnectivity) {
+  const std::string p = temp_path("nm.obj");
+  write_text(p,
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0.5 -1 0.5\n"
+             "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\nf 1 2 5\n");
+  TriMesh r;
+  ASSERT_TRUE(read_mesh(p, &r).is_ok());
+  EXPECT_EQ(r.V.size(), 5u);
+  ASSERT_EQ(r.F.size(), 5u);
+  ValidationReport rep;
+  EXPECT_FALSE(validate_mesh(r, p, {}, nullptr, &rep).is_ok());
+  EXPECT_GE(rep.nonmanifold_edges, 1);
   std::remove(p.c_str());
 }
 
