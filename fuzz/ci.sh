@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# CI: builds every fuzz target with clang + libFuzzer + ASan + UBSan (build-fuzz/) and runs each
+# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, runs its seeds
+# plus the same time). Fails on any crash, leak, UB report, timeout or allocation above the limits
+# of fuzz/run.sh. Skips (exit 0, with a message) when clang or libclang-rt-14-dev is missing.
+#   fuzz/ci.sh [SECONDS]
+# Total: build (~2-3 min cold with the encoder, seconds when warm) + 6 x SECONDS.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-25}
+if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
+  echo "fuzz/ci.sh: clang or libclang-rt-14-dev missing: fuzzing skipped"
+  exit 0
+fi
+build=${GIV_FUZZ_BUILD_DIR:-build-fuzz}
+encoder=ON
+pkg-config --exists libavcodec libx264 2>/dev/null || encoder=OFF
+cmake -S . -B "$build" -DGIV_BUILD_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGIV_BUILD_ENCODER=$encoder -DGIV_BUILD_BENCH=OFF >/dev/null
+targets=(fuzz_zstd fuzz_metadata fuzz_reconstruct fuzz_container fuzz_decode)
+[ $encoder = ON ] && targets+=(fuzz_roundtrip)
+cmake --build "$build" -j"${GIV_JOBS:-2}" --target "${targets[@]}" >/dev/null
+failed=()
+for t in "${targets[@]}"; do
+  log="$build/logs/ci_$t.log"
+  mkdir -p "$build/logs"
+  if GIV_FUZZ_NO_BUILD=1 fuzz/run.sh "$t" "$seconds" >"$log" 2>&1; then
+    echo "fuzz/ci.sh: $t OK: $(grep -E '^#[0-9]+ +DONE' "$log" | tail -1)"
+  else
+    echo "fuzz/ci.sh: $t FAILED (log: $log)"
+    grep -E 'FUZZ_CHECK|ERROR|runtime error|SUMMARY' "$log" | head -5 || true
+    failed+=("$t")
+  fi
+done
+[ ${#failed[@]} -eq 0 ] || { echo "fuzz/ci.sh: failed: ${failed[*]}"; exit 1; }
