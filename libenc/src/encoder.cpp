@@ -191,9 +191,14 @@ struct Encoder::Impl {
     enc::ChartResult chart;
     const bool reuse = opt.temporal && have_allocation &&
                        allocation.structure_key == job.cut.structure_key;
-    GIV_RETURN_IF_ERROR(with_context(
-        enc::chart_frame(job.mesh, job.cut, chart_options, reuse ? &allocation : nullptr, &chart),
-        job.frame, job.name, "chart"));
+    Status cs =
+        enc::chart_frame(job.mesh, job.cut, chart_options, reuse ? &allocation : nullptr, &chart);
+    if (!cs.is_ok() && reuse) {
+      // The previous frame's interval allocation may not fit this frame: start a fresh layout.
+      chart = enc::ChartResult();
+      cs = enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &chart);
+    }
+    GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {
       return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) +
                                                ": chart returned the wrong number of tiers");
@@ -426,7 +431,14 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   const Clock::time_point t1 = Clock::now();
   if (!m.opt.temporal) m.builder->reset();  // baseline: every frame cut from scratch
   enc::CutGraphStats cgs;
-  s = with_context(m.builder->build(job.mesh, &job.cut, &cgs), job.frame, source_name, "cut graph");
+  s = m.builder->build(job.mesh, &job.cut, &cgs);
+  if (!s.is_ok() && m.opt.temporal) {
+    // The temporal prior could not follow this frame: cut it from scratch (a new layout follows).
+    m.builder->reset();
+    cgs = enc::CutGraphStats();
+    s = m.builder->build(job.mesh, &job.cut, &cgs);
+  }
+  s = with_context(s, job.frame, source_name, "cut graph");
   if (!s.is_ok()) {
     m.set_error(s);
     return s;
