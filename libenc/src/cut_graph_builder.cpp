@@ -294,7 +294,28 @@ Status greedy(Frame* fr) {
   // Graph vertices are sources (exempt from `blocked`); keep them blocked so no search enters them.
   DijkstraResult dr;
   dijkstra(*fr->topo, *fr->len, q, &dr);
-  const int total = static_cast<int>(ext.size()) + nh;
+  // A hole whose loop already touches the handle loops is attached there with an empty path.
+  for (int hole = 0; hole < nh; ++hole) {
+    for (int v : fr->topo->boundary_loops[hole]) {
+      if (!fr->in_graph[v]) continue;
+      Addition a;
+      a.kind = 1;
+      a.hole = hole;
+      a.path = {v};
+      a.arc = {0.0};
+      classify_attachment(*fr, v, static_cast<int>(fr->adds.size()), &a);
+      const int idx = static_cast<int>(fr->adds.size());
+      add_hole_loop(fr, hole, v, idx);
+      for (int w : fr->topo->boundary_loops[hole]) {
+        terminal[w] = 0;
+        blocked[w] = 1;
+      }
+      fr->adds.push_back(std::move(a));
+      break;
+    }
+  }
+  int total = static_cast<int>(ext.size());
+  for (int hole = 0; hole < nh; ++hole) total += !fr->hole_linked[hole];
   for (int step = 0; step < total; ++step) {
     int best_kind = -1, best_idx = -1, best_v = -1;
     double best = kInfDist;
@@ -481,6 +502,14 @@ int at_fraction(const std::vector<int>& path, const std::vector<double>& arc, do
 std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
                           const std::vector<char>& blocked_base,
                           const std::vector<char>& terminal) {
+  // The tip's unblocked edge-graph distance field is a consistent A* heuristic for every search
+  // that ends at the tip (heat fields are not: plain Dijkstra then).
+  const std::vector<double>* tip_field = nullptr;
+  if (!fr->ff->heat) {
+    for (size_t k = 0; k < fr->ff->extremities.size(); ++k) {
+      if (fr->ff->extremities[k].vertex == tip) tip_field = &fr->ff->dist[1 + k];
+    }
+  }
   const auto& opt = *fr->opt;
   const double lambda = opt.lambda;
   std::vector<char> blocked = blocked_base;
@@ -493,6 +522,8 @@ std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
   q.blocked_edge = &fr->boundary_edge;
   q.target = &target;
   q.terminal = &terminal;
+  q.heuristic = tip_field;
+  q.heuristic_scale = fr->ff->scale * (1 - 1e-9);
   DijkstraResult dr;
   dijkstra(*fr->topo, *fr->len, q, &dr);
   std::vector<int> D = dr.path_to(tip);
@@ -521,8 +552,9 @@ std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
     // Point geodesically consistent with the previous node k (Def. 2), near its old position.
     int pk = dk;
     double best = kInfDist;
+    const double r2 = 0.01 * fr->diag * fr->diag;  // search within 0.1 diag of the old node
     for (int v = 0; v < fr->nv; ++v) {
-      if (nonlabel[v]) continue;
+      if (nonlabel[v] || (fr->mesh->V[v] - ap.node_pos[k - 1]).squaredNorm() > r2) continue;
       const double c = fr->sig_diff(v, ap.node_sig[k - 1]) +
                        0.25 * (fr->mesh->V[v] - ap.node_pos[k - 1]).norm() / fr->diag;
       if (c < best) {
@@ -603,6 +635,10 @@ std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
     sq.blocked_edge = &fr->boundary_edge;
     sq.target = &seg_target;
     sq.terminal = &terminal;
+    if (k == K) {
+      sq.heuristic = tip_field;
+      sq.heuristic_scale = fr->ff->scale * (1 - 1e-9);
+    }
     DijkstraResult sr;
     dijkstra(*fr->topo, *fr->len, sq, &sr);
     if (sr.reached_target != goal) {
@@ -1175,6 +1211,8 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
     DijkstraQuery q;
     q.sources = {fr.centre()};
     q.blocked_edge = &fr.boundary_edge;
+    std::vector<char> bterm(fr.on_boundary.begin(), fr.on_boundary.end());
+    q.terminal = &bterm;
     DijkstraResult tree;
     dijkstra(topo, len, q, &tree);
     std::vector<std::vector<int>> loops;
@@ -1238,6 +1276,8 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   if (!done) GIV_RETURN_IF_ERROR(greedy(&fr));
   CutGraph cg;
   GIV_RETURN_IF_ERROR(assemble(fr, &cg));
+  // Safety net: never hand an invalid cut to cut-open (cheap, O(V + |cut|)).
+  GIV_RETURN_IF_ERROR(validate_cut_graph(mesh, topo, cg));
   for (size_t e = 0; e < fr.cut_edge.size(); ++e) {
     if (fr.cut_edge[e]) st.cut_length += len[e];
   }

@@ -58,11 +58,14 @@ void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
   std::vector<uint64_t> heap;
   heap.reserve(1024);
   const auto cmp = std::greater<uint64_t>();
+  const std::vector<double>* hv = q.heuristic;
+  const double hs = q.heuristic_scale;
+  auto h = [&](int v) { return hv ? hs * (*hv)[v] : 0.0; };
   for (int s : q.sources) {
     if (s < 0 || s >= nv) continue;
     out->dist[s] = 0;
     out->parent[s] = -1;
-    heap.push_back(pack(0.0, s));
+    heap.push_back(pack(h(s), s));
     std::push_heap(heap.begin(), heap.end(), cmp);
   }
   while (!heap.empty()) {
@@ -71,7 +74,7 @@ void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
     heap.pop_back();
     const int v = static_cast<int>(top & 0xffffffffu);
     const double d = out->dist[v];
-    if (top > pack(d, v)) continue;  // stale entry
+    if (top > pack(d + h(v), v)) continue;  // stale entry
     out->settled.push_back(v);
     if (q.target && (*q.target)[v]) {
       out->reached_target = v;
@@ -87,7 +90,7 @@ void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
       if (nd < out->dist[w] && nd <= q.max_dist) {
         out->dist[w] = nd;
         out->parent[w] = v;
-        heap.push_back(pack(nd, w));
+        heap.push_back(pack(nd + h(w), w));
         std::push_heap(heap.begin(), heap.end(), cmp);
       }
     }

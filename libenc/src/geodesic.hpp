@@ -31,6 +31,11 @@ struct DijkstraQuery {
   const std::vector<char>* target = nullptr;  // stop as soon as one of these is settled
   const std::vector<char>* terminal = nullptr;  // may be reached but the search does not continue
                                                 // through them (e.g. other features)
+  // A* with a consistent lower bound of the remaining distance to the target, times
+  // heuristic_scale (e.g. the unblocked edge-graph distance field of a single target). With
+  // heuristic set, stop at a target: `dist` is exact only for settled vertices.
+  const std::vector<double>* heuristic = nullptr;
+  double heuristic_scale = 1.0;
 };
 
 struct DijkstraResult {

@@ -38,8 +38,10 @@ Status handle_loops(const MeshTopology& topo, const std::vector<double>& edge_le
   // Dual nodes: faces, then one virtual node per boundary loop.
   const int nb = static_cast<int>(topo.boundary_loops.size());
   std::vector<int> hole_of_edge(ne, -1);
+  std::vector<char> on_boundary(nv, 0);
   for (int k = 0; k < nb; ++k) {
     for (int e : topo.boundary_loop_edges[k]) hole_of_edge[e] = k;
+    for (int v : topo.boundary_loops[k]) on_boundary[v] = 1;
   }
   struct DualEdge {
     double w;
@@ -54,7 +56,11 @@ Status handle_loops(const MeshTopology& topo, const std::vector<double>& edge_le
     const int b = E.num_faces == 2 ? E.f1 : (hole_of_edge[e] >= 0 ? nf + hole_of_edge[e] : -1);
     if (b < 0) continue;
     // Boundary edges go first so the virtual hole nodes join the cotree before any real edge.
-    const double w = E.num_faces == 1 ? kInfDist : tree.dist[E.v0] + edge_len[e] + tree.dist[E.v1];
+    // Edges touching an open boundary also go first: a loop through them would touch the hole.
+    const bool touches = on_boundary[E.v0] || on_boundary[E.v1];
+    const double w = E.num_faces == 1 || touches
+                         ? kInfDist
+                         : tree.dist[E.v0] + edge_len[e] + tree.dist[E.v1];
     dual.push_back({std::isnan(w) ? 1e300 : w, e, a, b});
   }
   std::sort(dual.begin(), dual.end(), [](const DualEdge& x, const DualEdge& y) {

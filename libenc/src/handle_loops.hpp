@@ -16,7 +16,9 @@
 namespace giv::enc {
 
 // loops[k] is a closed vertex sequence root, ..., root (first == last). `tree` must be a Dijkstra
-// result from `root` over the interior edges (boundary edges blocked). Sorted by length.
+// result from `root` over the interior edges (boundary edges blocked, boundary vertices best made
+// terminal so no tree path runs through them). Loops avoid boundary vertices whenever the
+// topology allows. Sorted by length.
 Status handle_loops(const MeshTopology& topo, const std::vector<double>& edge_len, int root,
                     const DijkstraResult& tree, std::vector<std::vector<int>>* loops);
 
