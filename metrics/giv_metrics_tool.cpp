@@ -1,0 +1,150 @@
+// giv-metrics: distortion between meshes for benchmark scripts, as JSON on stdout.
+//   giv-metrics REF DEC [--samples N] [--peak P] [--seed S]
+//       REF and DEC are mesh files, or folders of frames paired in natural order.
+//   giv-metrics --bd-rate ANCHOR TEST     curves as "rate:quality,rate:quality,..."
+// Exit status: 0 ok, 2 usage, 3 unreadable input.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mesh_metrics.hpp"
+#include "mesh_read.hpp"
+
+namespace fs = std::filesystem;
+using namespace giv::metrics;
+
+namespace {
+
+// Natural order: digit runs compare by value (frame2 < frame10).
+bool natural_less(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (isdigit(static_cast<unsigned char>(a[i])) && isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t i2 = i, j2 = j;
+      while (i2 < a.size() && isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
+      while (j2 < b.size() && isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
+      const unsigned long long x = std::stoull(a.substr(i, i2 - i)), y = std::stoull(b.substr(j, j2 - j));
+      if (x != y) return x < y;
+      i = i2, j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+std::vector<std::string> list_meshes(const std::string& path) {
+  std::vector<std::string> out;
+  if (!fs::is_directory(path)) return {path};
+  for (const auto& e : fs::directory_iterator(path)) {
+    const std::string ext = e.path().extension().string();
+    if (ext == ".ply" || ext == ".obj" || ext == ".PLY" || ext == ".OBJ") out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end(), natural_less);
+  return out;
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+bool parse_curve(const std::string& s, std::vector<std::pair<double, double>>* out) {
+  size_t pos = 0;
+  while (pos < s.size()) {
+    size_t comma = s.find(',', pos);
+    if (comma == std::string::npos) comma = s.size();
+    const std::string item = s.substr(pos, comma - pos);
+    const size_t colon = item.find(':');
+    if (colon == std::string::npos) return false;
+    out->push_back({std::atof(item.substr(0, colon).c_str()), std::atof(item.substr(colon + 1).c_str())});
+    pos = comma + 1;
+  }
+  return !out->empty();
+}
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: giv-metrics REF DEC [--samples N] [--peak P] [--seed S]\n"
+               "       giv-metrics --bd-rate ANCHOR TEST   (curves as rate:quality,...)\n");
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> pos;
+  Options opt;
+  bool bd = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    if (a == "--bd-rate") {
+      bd = true;
+    } else if (a == "--samples" || a == "--peak" || a == "--seed") {
+      const char* v = value();
+      if (!v) return usage();
+      if (a == "--samples") opt.samples = std::atoll(v);
+      if (a == "--peak") opt.peak = std::atof(v);
+      if (a == "--seed") opt.seed = std::strtoull(v, nullptr, 0);
+    } else if (a == "-h" || a == "--help") {
+      usage();
+      return 0;
+    } else {
+      pos.push_back(a);
+    }
+  }
+  if (pos.size() != 2) return usage();
+  if (bd) {
+    std::vector<std::pair<double, double>> anchor, test;
+    if (!parse_curve(pos[0], &anchor) || !parse_curve(pos[1], &test)) return usage();
+    std::printf("{\"bd_rate_percent\": %s, \"interpolation\": \"pchip\"}\n",
+                num(bd_rate(anchor, test)).c_str());
+    return 0;
+  }
+  const std::vector<std::string> ra = list_meshes(pos[0]), rb = list_meshes(pos[1]);
+  if (ra.size() != rb.size() || ra.empty()) {
+    std::fprintf(stderr, "giv-metrics: %zu reference frames but %zu decoded frames\n", ra.size(),
+                 rb.size());
+    return 3;
+  }
+  double sh = 0, smean = 0, srms2 = 0, sms = 0, maxh = 0;
+  std::printf("{\"samples_per_surface\": %lld, \"frames\": [\n", static_cast<long long>(opt.samples));
+  for (size_t i = 0; i < ra.size(); ++i) {
+    Mesh a, b;
+    std::string err;
+    if (!read_mesh(ra[i], &a, &err) || !read_mesh(rb[i], &b, &err)) {
+      std::fprintf(stderr, "giv-metrics: %s\n", err.c_str());
+      return 3;
+    }
+    const Report r = compare(a, b, opt);
+    std::printf(
+        "  {\"ref\": \"%s\", \"dec\": \"%s\", \"diag\": %s, \"hausdorff\": %s, \"hausdorff_ab\": %s, "
+        "\"hausdorff_ba\": %s, \"mean\": %s, \"rms\": %s, \"rms_ab\": %s, \"rms_ba\": %s, "
+        "\"d1_mse\": %s, \"d1_psnr\": %s, \"peak\": %s}%s\n",
+        ra[i].c_str(), rb[i].c_str(), num(r.diag).c_str(), num(r.hausdorff).c_str(),
+        num(r.hausdorff_ab).c_str(), num(r.hausdorff_ba).c_str(), num(r.mean).c_str(),
+        num(r.rms).c_str(), num(r.rms_ab).c_str(), num(r.rms_ba).c_str(), num(r.d1_mse).c_str(),
+        num(r.d1_psnr).c_str(), num(r.peak).c_str(), i + 1 < ra.size() ? "," : "");
+    sh += r.hausdorff, smean += r.mean, srms2 += r.rms * r.rms;
+    sms += r.d1_mse / (r.peak * r.peak);  // normalized so frames of different size average fairly
+    maxh = std::max(maxh, r.hausdorff);
+  }
+  const double n = static_cast<double>(ra.size());
+  const double mse_rel = sms / n;
+  std::printf(
+      "], \"summary\": {\"frames\": %zu, \"hausdorff_mean\": %s, \"hausdorff_max\": %s, "
+      "\"mean\": %s, \"rms\": %s, \"d1_psnr\": %s}}\n",
+      ra.size(), num(sh / n).c_str(), num(maxh).c_str(), num(smean / n).c_str(),
+      num(std::sqrt(srms2 / n)).c_str(),
+      num(mse_rel > 0 ? 10 * std::log10(3 / mse_rel) : INFINITY).c_str());
+  return 0;
+}
