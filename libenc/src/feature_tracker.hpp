@@ -48,8 +48,8 @@ struct FeatureOptions {
   double nms_radius = 0.05;
   // Matching cost: |d mu_n| + w_geo * |d g(e, c)| + w_pos * |dx| / bbox diagonal.
   double w_geo = 1.0;
-  double w_pos = 2.0;
-  double unmatched_cost = 0.2;  // dummy cost (per side)
+  double w_pos = 1.0;
+  double unmatched_cost = 0.3;  // dummy cost (per side)
   // Centre consistency: mean |g(v, e_k) - g_prev(c, e_k)| + w_pos_centre * |dx| / diag
   // + w_mu_centre * (mu_n(v) - min mu_n).
   double w_pos_centre = 0.5;
