@@ -1,0 +1,193 @@
+// giv-bench: measurements the benchmark scripts need from inside the process, as JSON.
+//   giv-bench encode DIR OUT.giv [--tiers 128] [--qp N] [--bits 8|10] [--frames N]
+//                    [--no-temporal] [--largest-component] [--threads N] [--preset P]
+//       Encodes through giv::Encoder and reports bytes, wall seconds, frames/s and the per-frame
+//       temporal MSE between consecutive tier-0 geometry images (8-bit pixel units, FrameStats).
+//   giv-bench decode FILE.giv [--tier T] [--repeat R]
+//       Decodes every frame of one tier in memory (libdec + libavcodec adapter, reconstruction
+//       included, no file output) and reports frames/s (best of R runs).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "../libenc/src/mesh_io.hpp"
+#include "giv/encoder.hpp"
+#include "giv_dec_avcodec.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool natural_less(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (isdigit(static_cast<unsigned char>(a[i])) && isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t i2 = i, j2 = j;
+      while (i2 < a.size() && isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
+      while (j2 < b.size() && isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
+      const auto x = std::stoull(a.substr(i, i2 - i)), y = std::stoull(b.substr(j, j2 - j));
+      if (x != y) return x < y;
+      i = i2, j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+const char* arg(int argc, char** argv, const char* name, const char* fallback) {
+  for (int i = 0; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == name) return argv[i + 1];
+  return fallback;
+}
+bool flag(int argc, char** argv, const char* name) {
+  for (int i = 0; i < argc; ++i)
+    if (std::string(argv[i]) == name) return true;
+  return false;
+}
+
+int cmd_encode(int argc, char** argv) {
+  if (argc < 4) return 2;
+  const std::string dir = argv[2], out = argv[3];
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".ply" || e.path().extension() == ".obj")
+      files.push_back(e.path().string());
+  std::sort(files.begin(), files.end(), natural_less);
+  const int limit = std::atoi(arg(argc, argv, "--frames", "0"));
+  if (limit > 0 && static_cast<int>(files.size()) > limit) files.resize(limit);
+
+  giv::EncoderOptions o;
+  o.tiers.clear();
+  std::string tiers = arg(argc, argv, "--tiers", "128");
+  for (size_t p = 0; p < tiers.size();) {
+    size_t c = tiers.find(',', p);
+    if (c == std::string::npos) c = tiers.size();
+    o.tiers.push_back(std::atoi(tiers.substr(p, c - p).c_str()));
+    p = c + 1;
+  }
+  o.qp = std::atoi(arg(argc, argv, "--qp", "20"));
+  o.bit_depth = std::atoi(arg(argc, argv, "--bits", "10"));
+  o.temporal = !flag(argc, argv, "--no-temporal");
+  o.largest_component = flag(argc, argv, "--largest-component");
+  o.threads = std::atoi(arg(argc, argv, "--threads", "2"));
+  o.preset = arg(argc, argv, "--preset", "medium");
+  o.frame_count_hint = static_cast<uint32_t>(files.size());
+  std::mutex mu;
+  std::vector<giv::FrameStats> stats;
+  o.progress = [&](const giv::FrameStats& s) {
+    std::lock_guard<std::mutex> lock(mu);
+    stats.push_back(s);
+  };
+  FILE* f = std::fopen(out.c_str(), "wb");
+  if (!f) return 3;
+  uint64_t bytes = 0;
+  auto sink = [&](const uint8_t* d, size_t n) {
+    bytes += n;
+    return std::fwrite(d, 1, n, f) == n;
+  };
+  auto patch = [&](uint64_t off, const uint8_t* d, size_t n) {
+    const long pos = std::ftell(f);
+    bool ok = std::fseek(f, static_cast<long>(off), SEEK_SET) == 0 && std::fwrite(d, 1, n, f) == n;
+    return std::fseek(f, pos, SEEK_SET) == 0 && ok;
+  };
+  const double t0 = now();
+  double read_seconds = 0;
+  auto enc = giv::Encoder::create(o, sink, patch);
+  std::string error;
+  if (!enc.is_ok()) {
+    error = enc.status().message();
+  } else {
+    for (const std::string& path : files) {
+      giv::enc::TriMesh m;
+      const double r0 = now();
+      giv::Status st = giv::enc::read_mesh(path, &m);
+      read_seconds += now() - r0;
+      if (st.is_ok()) st = enc.value()->add_frame(m, path);
+      if (!st.is_ok()) {
+        error = st.message();
+        break;
+      }
+    }
+    if (error.empty()) {
+      const giv::Status st = enc.value()->finish();
+      if (!st.is_ok()) error = st.message();
+    }
+  }
+  const double seconds = now() - t0;
+  std::fclose(f);
+  std::sort(stats.begin(), stats.end(), [](auto& a, auto& b) { return a.frame < b.frame; });
+  double mse_sum = 0;
+  int mse_n = 0, layouts = 0;
+  for (const auto& s : stats) {
+    if (s.temporal_mse_8bit >= 0) mse_sum += s.temporal_mse_8bit, ++mse_n;
+    layouts += s.new_layout;
+  }
+  std::string esc;
+  for (char c : error) esc += (c == '"' || c == '\\') ? std::string("\\") + c : (c == '\n' ? std::string(" ") : std::string(1, c));
+  std::printf(
+      "{\"ok\": %s, \"error\": \"%s\", \"frames_in\": %zu, \"frames_encoded\": %zu, \"bytes\": %llu, "
+      "\"seconds\": %.4f, \"read_seconds\": %.4f, \"fps\": %.4f, \"temporal_mse_8bit_mean\": %.6g, "
+      "\"new_layouts\": %d, \"temporal_mse_8bit\": [",
+      error.empty() ? "true" : "false", esc.c_str(), files.size(), stats.size(),
+      static_cast<unsigned long long>(bytes), seconds, read_seconds,
+      stats.empty() ? 0.0 : stats.size() / (seconds - read_seconds), mse_n ? mse_sum / mse_n : -1.0,
+      layouts);
+  for (size_t i = 0; i < stats.size(); ++i)
+    std::printf("%s%.6g", i ? ", " : "", stats[i].temporal_mse_8bit);
+  std::printf("]}\n");
+  return error.empty() ? 0 : 1;
+}
+
+int cmd_decode(int argc, char** argv) {
+  if (argc < 3) return 2;
+  std::ifstream in(argv[2], std::ios::binary);
+  std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const uint32_t tier = static_cast<uint32_t>(std::atoi(arg(argc, argv, "--tier", "0")));
+  const int repeat = std::max(1, std::atoi(arg(argc, argv, "--repeat", "3")));
+  double best = 1e300;
+  uint32_t frames = 0;
+  uint64_t vertices = 0;
+  for (int r = 0; r < repeat; ++r) {
+    const double t0 = now();
+    giv_avc_file* file = nullptr;
+    if (giv_avc_file_open_memory(data.data(), data.size(), tier, nullptr, &file) != GIV_OK) {
+      std::printf("{\"ok\": false, \"error\": \"open failed\"}\n");
+      return 1;
+    }
+    giv_avc_mesh m;
+    frames = 0, vertices = 0;
+    giv_status st;
+    while ((st = giv_avc_file_next(file, &m)) == GIV_OK) ++frames, vertices += m.vertex_count;
+    giv_avc_file_close(&file);
+    if (st != GIV_END_OF_STREAM) {
+      std::printf("{\"ok\": false, \"error\": \"decode failed\"}\n");
+      return 1;
+    }
+    best = std::min(best, now() - t0);
+  }
+  std::printf("{\"ok\": true, \"frames\": %u, \"vertices\": %llu, \"seconds\": %.6f, \"fps\": %.4f}\n",
+              frames, static_cast<unsigned long long>(vertices), best, frames / best);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string cmd = argc > 1 ? argv[1] : "";
+  if (cmd == "encode") return cmd_encode(argc, argv);
+  if (cmd == "decode") return cmd_decode(argc, argv);
+  std::fprintf(stderr, "usage: giv-bench encode DIR OUT.giv [...] | giv-bench decode FILE.giv [...]\n");
+  return 2;
+}
