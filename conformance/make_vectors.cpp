@@ -521,6 +521,8 @@ bool make_rejects(const std::vector<uint8_t>& base, const fs::path& dir) {
   }
   add("truncated_after_indx", "GIV_ERR_TRUNCATED", "container", "INDX without its TAIL",
       cut(tail->offset));
+  add("truncated_at_chunk_boundary", "GIV_ERR_TRUNCATED", "container",
+      "ends between two VIDU chunks, before all frames of the segment", cut(vidu->offset));
   // CRC mismatches.
   for (const auto& [name, c] : inside) {
     std::vector<uint8_t> b = base;
@@ -564,6 +566,11 @@ bool make_rejects(const std::vector<uint8_t>& base, const fs::path& dir) {
     b[seqh->offset + 8 + 17] = 0;
     fix_crc(&b, *seqh);
     add("grid_2", "GIV_ERR_CORRUPT", "metadata", "tier grid_size 2 < 3", b);
+    b = base;
+    put32(&b, seqh->offset + 8 + 8, 1u << 23);
+    fix_crc(&b, *seqh);
+    add("frame_count_above_max_frames", "GIV_ERR_LIMIT", "metadata",
+        "SEQH frame_count 2^23 > max_frames (2^22 default)", b);
     add("tier_count_9", "GIV_ERR_LIMIT", "metadata", "SEQH tier_count 9 > 8", patched(seqh, 12, 9));
   }
   // Zstd metadata that expands past the limits.

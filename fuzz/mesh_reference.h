@@ -91,14 +91,25 @@ inline bool reference_reconstruct(const fmt::Layout& layout, size_t tier, uint32
       }
     }
   // Rule 6: clean-up.
-  std::map<std::vector<uint32_t>, std::vector<size_t>> groups;
+  // Groups by class set: sort (sorted classes, generation index); a group is a run of equal sets.
+  struct Key {
+    uint32_t k[3];
+    size_t i;
+  };
+  std::vector<Key> keys;
   for (size_t i = 0; i < tris.size(); ++i) {
     const Tri& t = tris[i];
     if (t.v[0] == t.v[1] || t.v[1] == t.v[2] || t.v[0] == t.v[2]) continue;
-    std::vector<uint32_t> k(t.v, t.v + 3);
-    std::sort(k.begin(), k.end());
-    groups[k].push_back(i);
+    Key k{{t.v[0], t.v[1], t.v[2]}, i};
+    std::sort(k.k, k.k + 3);
+    keys.push_back(k);
   }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    if (a.k[0] != b.k[0]) return a.k[0] < b.k[0];
+    if (a.k[1] != b.k[1]) return a.k[1] < b.k[1];
+    if (a.k[2] != b.k[2]) return a.k[2] < b.k[2];
+    return a.i < b.i;
+  });
   auto positive = [&](const Tri& t) {
     // Classes are named by representative, so "increasing representative" = increasing value.
     const uint32_t m = std::min({t.v[0], t.v[1], t.v[2]});
@@ -106,16 +117,20 @@ inline bool reference_reconstruct(const fmt::Layout& layout, size_t tier, uint32
     return t.v[(i0 + 1) % 3] < t.v[(i0 + 2) % 3];
   };
   std::vector<bool> keep(tris.size(), false);
-  for (auto& [k, idx] : groups) {
+  for (size_t g = 0; g < keys.size();) {
+    size_t e = g;
+    while (e < keys.size() && std::equal(keys[e].k, keys[e].k + 3, keys[g].k)) ++e;
     size_t pos = 0, neg = 0;
-    for (size_t i : idx) (positive(tris[i]) ? pos : neg)++;
-    if (pos == neg) continue;
-    const bool want = pos > neg;
-    for (size_t i : idx)
-      if (positive(tris[i]) == want) {
-        keep[i] = true;
-        break;
-      }
+    for (size_t j = g; j < e; ++j) (positive(tris[keys[j].i]) ? pos : neg)++;
+    if (pos != neg) {
+      const bool want = pos > neg;
+      for (size_t j = g; j < e; ++j)  // in generation order within the run
+        if (positive(tris[keys[j].i]) == want) {
+          keep[keys[j].i] = true;
+          break;
+        }
+    }
+    g = e;
   }
   // Rule 7: vertices = referenced classes in representative order.
   std::vector<uint32_t> index_of(count, UINT32_MAX);
