@@ -47,6 +47,18 @@ def timed(cmd):
 
 def one_run(ctx, seq, qp, temporal):
     name = "%s_qp%d_%s" % (seq, qp, "temporal" if temporal else "baseline")
+    cache = os.path.join(ctx.work, name + ".json")
+    if os.path.exists(cache):  # finished earlier (an interrupted run resumes here)
+        with open(cache) as fh:
+            return json.load(fh)
+    r = measure_run(ctx, seq, qp, temporal, name)
+    if r["ok"]:
+        with open(cache, "w") as fh:
+            json.dump(r, fh)
+    return r
+
+
+def measure_run(ctx, seq, qp, temporal, name):
     out = os.path.join(ctx.work, name + ".giv")
     cmd = [ctx.bench, "encode", os.path.join(ctx.data, seq), out, "--tiers", "128", "--qp",
            str(qp), "--bits", "10"]
@@ -80,7 +92,7 @@ def one_run(ctx, seq, qp, temporal):
     except (ValueError, KeyError):
         pass
     so, se, rc, _, _, _ = timed([ctx.metrics, os.path.join(ctx.data, seq), dec, "--samples",
-                                 str(ctx.samples)])
+                                 str(ctx.samples), "--every", str(ctx.every)])
     try:
         m = json.loads(so)["summary"]
         r["hausdorff_mean"], r["hausdorff_max"] = m["hausdorff_mean"], m["hausdorff_max"]
@@ -102,6 +114,7 @@ def main():
         os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data")))
     ap.add_argument("--qps", default="20,24,28")
     ap.add_argument("--samples", type=int, default=30000)
+    ap.add_argument("--every", type=int, default=5, help="distortion on frames 0, K, 2K, ...")
     args = ap.parse_args()
 
     class Ctx:
@@ -110,7 +123,7 @@ def main():
     b = os.path.abspath(args.build)
     ctx.giv, ctx.bench = os.path.join(b, "tools", "giv"), os.path.join(b, "bench", "giv-bench")
     ctx.metrics = os.path.join(b, "metrics", "giv-metrics")
-    ctx.data, ctx.samples = os.path.abspath(args.data), args.samples
+    ctx.data, ctx.samples, ctx.every = os.path.abspath(args.data), args.samples, args.every
     ctx.work = os.path.join(os.path.abspath(args.out), "work_paper")
     os.makedirs(ctx.work, exist_ok=True)
 
@@ -163,7 +176,7 @@ def main():
     out = os.path.abspath(args.out)
     with open(os.path.join(out, "paper.json"), "w") as f:
         json.dump({"paper": PAPER, "qp_table": qp_table, "runs": runs, "checks": checks,
-                   "samples": args.samples}, f, indent=1)
+                   "samples": args.samples, "every": args.every}, f, indent=1)
     keys = sorted({k for r in runs for k in r}, key=lambda k: (k not in ("sequence", "qp", "mode"), k))
     with open(os.path.join(out, "paper.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)

@@ -1,6 +1,7 @@
 // giv-metrics: distortion between meshes for benchmark scripts, as JSON on stdout.
-//   giv-metrics REF DEC [--samples N] [--peak P] [--seed S]
-//       REF and DEC are mesh files, or folders of frames paired in natural order.
+//   giv-metrics REF DEC [--samples N] [--peak P] [--seed S] [--every K]
+//       REF and DEC are mesh files, or folders of frames paired in natural order (--every K: only
+//       frames 0, K, 2K, ...).
 //   giv-metrics --bd-rate ANCHOR TEST     curves as "rate:quality,rate:quality,..."
 // Exit status: 0 ok, 2 usage, 3 unreadable input.
 #include <algorithm>
@@ -73,7 +74,7 @@ bool parse_curve(const std::string& s, std::vector<std::pair<double, double>>* o
 
 int usage() {
   std::fprintf(stderr,
-               "usage: giv-metrics REF DEC [--samples N] [--peak P] [--seed S]\n"
+               "usage: giv-metrics REF DEC [--samples N] [--peak P] [--seed S] [--every K]\n"
                "       giv-metrics --bd-rate ANCHOR TEST   (curves as rate:quality,...)\n");
   return 2;
 }
@@ -84,17 +85,19 @@ int main(int argc, char** argv) {
   std::vector<std::string> pos;
   Options opt;
   bool bd = false;
+  int every = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     if (a == "--bd-rate") {
       bd = true;
-    } else if (a == "--samples" || a == "--peak" || a == "--seed") {
+    } else if (a == "--samples" || a == "--peak" || a == "--seed" || a == "--every") {
       const char* v = value();
       if (!v) return usage();
       if (a == "--samples") opt.samples = std::atoll(v);
       if (a == "--peak") opt.peak = std::atof(v);
       if (a == "--seed") opt.seed = std::strtoull(v, nullptr, 0);
+      if (a == "--every") every = std::max(1, std::atoi(v));
     } else if (a == "-h" || a == "--help") {
       usage();
       return 0;
@@ -110,11 +113,16 @@ int main(int argc, char** argv) {
                 num(bd_rate(anchor, test)).c_str());
     return 0;
   }
-  const std::vector<std::string> ra = list_meshes(pos[0]), rb = list_meshes(pos[1]);
+  std::vector<std::string> ra = list_meshes(pos[0]), rb = list_meshes(pos[1]);
   if (ra.size() != rb.size() || ra.empty()) {
     std::fprintf(stderr, "giv-metrics: %zu reference frames but %zu decoded frames\n", ra.size(),
                  rb.size());
     return 3;
+  }
+  if (every > 1) {
+    std::vector<std::string> a2, b2;
+    for (size_t i = 0; i < ra.size(); i += every) a2.push_back(ra[i]), b2.push_back(rb[i]);
+    ra.swap(a2), rb.swap(b2);
   }
   double sh = 0, smean = 0, srms2 = 0, sms = 0, maxh = 0;
   std::printf("{\"samples_per_surface\": %lld, \"frames\": [\n", static_cast<long long>(opt.samples));
