@@ -35,10 +35,11 @@ struct CutGraphOptions {
   int mrf_nodes = 8;          // K: MRF nodes per path at fractions k/K of its length
   int mrf_labels = 40;        // max candidate vertices per MRF node
   double mrf_radius = 0.04;   // label search radius (fraction of sqrt(area)), at least 3 edges
-  // Heat-method distance fields (signatures, MRF unaries) up to this many vertices; above it the
-  // edge-graph Dijkstra is used (its metrication bias is consistent when the resolution is; the
-  // heat factorization costs ~40-80 ms at 10k vertices). 0 = never, large = always.
-  int heat_max_vertices = 0;
+  // Heat-method distance fields (signatures, MRF unaries) up to this many vertices, edge-graph
+  // Dijkstra above. Heat is unbiased across re-meshings (samba-mixed, 125-1000 vertices: 2
+  // instead of 5 structure changes in 175 frames) but its factorization costs ~40-80 ms at 10k
+  // vertices, and it degrades on strongly anisotropic triangles. 0 = never.
+  int heat_max_vertices = 2000;
   // While the face array repeats, mu is reused for this many frames before being recomputed
   // (mu is intrinsic: near-isometric motion barely changes it). 0 = recompute every frame.
   int mu_reuse_frames = 1;
