@@ -18,8 +18,8 @@ extern "C" {
 struct giv_avc_decoder {
   AVCodecContext* ctx = nullptr;
   AVPacket* pkt = nullptr;
-  AVFrame* out = nullptr;          // the frame handed out by the last receive
-  std::deque<AVFrame*> pending;    // frames pulled early because send needed room
+  AVFrame* out = nullptr;        // the frame handed out by the last receive
+  std::deque<AVFrame*> pending;  // frames pulled early because send needed room
   bool draining = false;
   bool threads_multi = false;
 

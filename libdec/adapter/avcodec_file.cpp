@@ -139,7 +139,9 @@ giv_status giv_avc_file_open_path(const char* path, uint32_t tier, const giv_set
   }
 }
 
-const char* giv_avc_open_error(void) { return g_open_error.c_str(); }
+const char* giv_avc_open_error(void) {
+  return g_open_error.c_str();
+}
 
 void giv_avc_file_close(giv_avc_file** file) {
   if (!file || !*file) return;
@@ -200,6 +202,8 @@ giv_status giv_avc_file_next(giv_avc_file* f, giv_avc_mesh* mesh) {
   }
 }
 
-const char* giv_avc_file_error(const giv_avc_file* f) { return f ? f->error.c_str() : ""; }
+const char* giv_avc_file_error(const giv_avc_file* f) {
+  return f ? f->error.c_str() : "";
+}
 
 }  // extern "C"

@@ -62,10 +62,10 @@ typedef struct giv_avc_mesh {
 } giv_avc_mesh;
 
 /* Opens the bytes of a .giv file (copied) / a file on disk, decoding tier `tier`.
- * settings may be NULL (libdec defaults). On failure *out is NULL; giv_avc_open_error() says why. */
+ * settings may be NULL (libdec defaults). On failure *out is NULL; giv_avc_open_error() says why.
+ */
 GIV_NODISCARD giv_status giv_avc_file_open_memory(const uint8_t* data, size_t size, uint32_t tier,
-                                                  const giv_settings* settings,
-                                                  giv_avc_file** out);
+                                                  const giv_settings* settings, giv_avc_file** out);
 GIV_NODISCARD giv_status giv_avc_file_open_path(const char* path, uint32_t tier,
                                                 const giv_settings* settings, giv_avc_file** out);
 /* Message of the last failed open on this thread ("" if none). */

@@ -35,7 +35,8 @@ bool same_layout(const fmt::Layout& a, const fmt::Layout& b) {
     return false;
   }
   for (size_t i = 0; i < a.paths.size(); ++i) {
-    if (a.paths[i].start_node != b.paths[i].start_node || a.paths[i].end_node != b.paths[i].end_node) {
+    if (a.paths[i].start_node != b.paths[i].start_node ||
+        a.paths[i].end_node != b.paths[i].end_node) {
       return false;
     }
   }
@@ -77,7 +78,8 @@ double temporal_mse_8bit(const enc::GeometryImage& a, const enc::GeometryImage& 
       hi[c] = std::max(hi[c], im->xyz[i]);
     }
   }
-  const double side = std::max({double(hi[0]) - lo[0], double(hi[1]) - lo[1], double(hi[2]) - lo[2]});
+  const double side =
+      std::max({double(hi[0]) - lo[0], double(hi[1]) - lo[1], double(hi[2]) - lo[2]});
   if (!(side > 0)) return 0;
   const double step = side / 255.0;
   double s = 0;
@@ -189,8 +191,8 @@ struct Encoder::Impl {
   Status chart_stage(Job job) {
     const Clock::time_point t0 = Clock::now();
     enc::ChartResult chart;
-    const bool reuse = opt.temporal && have_allocation &&
-                       allocation.structure_key == job.cut.structure_key;
+    const bool reuse =
+        opt.temporal && have_allocation && allocation.structure_key == job.cut.structure_key;
     Status cs =
         enc::chart_frame(job.mesh, job.cut, chart_options, reuse ? &allocation : nullptr, &chart);
     if (!cs.is_ok() && reuse) {
@@ -211,7 +213,8 @@ struct Encoder::Impl {
       for (float v : chart.images[t].xyz) {
         if (!std::isfinite(v)) {
           return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) + " (" +
-                                                   job.name + "): non-finite geometry image sample");
+                                                   job.name +
+                                                   "): non-finite geometry image sample");
         }
       }
     }
@@ -331,7 +334,8 @@ struct Encoder::Impl {
         const auto& xyz = seg_images[size_t(f)][t].xyz;
         for (int c = 0; c < 3; ++c) {
           pi.plane[c].resize(size_t(n) * n);
-          for (size_t i = 0; i < size_t(n) * n; ++i) pi.plane[c][i] = quantize(xyz[i * 3 + c], lo[c]);
+          for (size_t i = 0; i < size_t(n) * n; ++i)
+            pi.plane[c][i] = quantize(xyz[i * 3 + c], lo[c]);
         }
         ptrs.push_back(&pi);
       }
@@ -344,9 +348,9 @@ struct Encoder::Impl {
       }
     }
     if (!writer.write_segment(seg)) {
-      return Status(StatusCode::kIoError, "writing segment at frame " +
-                                              std::to_string(seg_first_frame) + ": " +
-                                              writer.error());
+      return Status(
+          StatusCode::kIoError,
+          "writing segment at frame " + std::to_string(seg_first_frame) + ": " + writer.error());
     }
     ++summary.segments;
     summary.seconds_video += since(t0);
@@ -358,8 +362,11 @@ struct Encoder::Impl {
 Encoder::Encoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Encoder::~Encoder() = default;
 
-StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink sink, Patch patch) {
-  auto bad = [](const std::string& m) { return Status(StatusCode::kInvalidArgument, "encoder: " + m); };
+StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink sink,
+                                                   Patch patch) {
+  auto bad = [](const std::string& m) {
+    return Status(StatusCode::kInvalidArgument, "encoder: " + m);
+  };
   if (o.tiers.empty() || o.tiers.size() > fmt::kMaxTiers) return bad("1 to 8 tiers");
   for (int n : o.tiers) {
     if (n < int(fmt::kMinGridSize) || n > int(fmt::kMaxGridSize)) {
@@ -371,7 +378,8 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   if (o.fps_num == 0 || o.fps_den == 0) return bad("fps must be positive");
   if (!o.lossless) {
     if (o.rate == EncoderOptions::Rate::kQp && (o.qp < 0 || o.qp > 51)) return bad("qp in [0, 51]");
-    if (o.rate == EncoderOptions::Rate::kCrf && !(o.crf >= 0 && o.crf <= 51)) return bad("crf in [0, 51]");
+    if (o.rate == EncoderOptions::Rate::kCrf && !(o.crf >= 0 && o.crf <= 51))
+      return bad("crf in [0, 51]");
     if (o.rate == EncoderOptions::Rate::kBitrate && o.bitrate_kbps <= 0) return bad("bitrate > 0");
   }
   if (!sink) return bad("no sink");
@@ -426,7 +434,8 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
     m.set_error(s);
     return s;
   }
-  for (const auto& w : report.warnings) job.stats.warnings += (job.stats.warnings.empty() ? "" : "; ") + w;
+  for (const auto& w : report.warnings)
+    job.stats.warnings += (job.stats.warnings.empty() ? "" : "; ") + w;
 
   const Clock::time_point t1 = Clock::now();
   if (!m.opt.temporal) m.builder->reset();  // baseline: every frame cut from scratch
@@ -452,7 +461,8 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   for (const auto& n : job.cut.nodes) st.extremities += n.kind == 1;
   for (const auto& p : job.cut.paths) {
     for (size_t i = 1; i < p.vertices.size(); ++i) {
-      st.cut_length += (job.mesh.V[size_t(p.vertices[i])] - job.mesh.V[size_t(p.vertices[i - 1])]).norm();
+      st.cut_length +=
+          (job.mesh.V[size_t(p.vertices[i])] - job.mesh.V[size_t(p.vertices[i - 1])]).norm();
     }
   }
   st.seconds_features = cgs.seconds_mu + cgs.seconds_features + cgs.seconds_match;
@@ -482,12 +492,15 @@ Status Encoder::finish() {
   m.summary.frames = m.next_frame;
   m.summary.total_bytes = m.writer.bytes_written();
   const auto& tb = m.writer.tier_bytes();
-  for (size_t t = 0; t < tb.size() && t < m.summary.tier_bytes.size(); ++t) m.summary.tier_bytes[t] = tb[t];
+  for (size_t t = 0; t < tb.size() && t < m.summary.tier_bytes.size(); ++t)
+    m.summary.tier_bytes[t] = tb[t];
   m.summary.seconds = since(m.t_start);
   return Status::ok();
 }
 
-const EncoderSummary& Encoder::summary() const { return impl_->summary; }
+const EncoderSummary& Encoder::summary() const {
+  return impl_->summary;
+}
 
 }  // namespace giv
 

@@ -109,7 +109,8 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
       return Status(StatusCode::kInvalidArgument, "h264: bitrate must be > 0 kbps");
     }
   }
-  if (o.fps_num <= 0 || o.fps_den <= 0) return Status(StatusCode::kInvalidArgument, "h264: bad fps");
+  if (o.fps_num <= 0 || o.fps_den <= 0)
+    return Status(StatusCode::kInvalidArgument, "h264: bad fps");
   const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
   if (!codec) return Status(StatusCode::kUnsupported, "h264: libavcodec has no libx264 encoder");
 
@@ -219,8 +220,8 @@ Status encode_gop(const H264Options& options, const std::vector<const PlanarImag
   GIV_RETURN_IF_ERROR(enc.value()->flush(out));
   if (out->size() != images.size()) {
     return Status(StatusCode::kCodecError, "h264: got " + std::to_string(out->size()) +
-                                               " access units for " + std::to_string(images.size()) +
-                                               " pictures");
+                                               " access units for " +
+                                               std::to_string(images.size()) + " pictures");
   }
   for (size_t i = 0; i < out->size(); ++i) {
     if ((*out)[i].frame != int64_t(i)) {

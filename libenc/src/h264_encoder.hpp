@@ -33,8 +33,8 @@ struct H264Options {
 // One coded picture: an H.264 access unit in Annex B byte-stream format.
 struct AccessUnit {
   std::vector<uint8_t> bytes;
-  bool idr = false;    // contains an IDR slice (NAL type 5)
-  int64_t frame = 0;   // index of the picture within this encoder's input (presentation order)
+  bool idr = false;   // contains an IDR slice (NAL type 5)
+  int64_t frame = 0;  // index of the picture within this encoder's input (presentation order)
 };
 
 // Geometry image samples: three planes (X, Y, Z) of width*height values in [0, 2^bit_depth),

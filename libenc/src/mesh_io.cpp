@@ -2,9 +2,10 @@
 
 // OpenMesh's property vectors trip a false -Wmaybe-uninitialized (GCC 12) when inlined here.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <sys/stat.h>
+
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -14,7 +15,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <sys/stat.h>
 
 namespace giv::enc {
 namespace {
@@ -77,7 +77,8 @@ Status read_mesh(const std::string& path, TriMesh* out) {
   if (!ok) {
     return Status(StatusCode::kBadMesh, path + ": not a readable " + ext + " mesh (parse failed)");
   }
-  if (om.n_vertices() == 0) return Status(StatusCode::kBadMesh, path + ": empty mesh (no vertices)");
+  if (om.n_vertices() == 0)
+    return Status(StatusCode::kBadMesh, path + ": empty mesh (no vertices)");
   if (om.n_faces() == 0) return Status(StatusCode::kBadMesh, path + ": empty mesh (no faces)");
 
   TriMesh m;
@@ -92,7 +93,8 @@ Status read_mesh(const std::string& path, TriMesh* out) {
     const auto& p = om.point(vh);
     remap[vh.idx()] = static_cast<int>(m.V.size());
     m.V.emplace_back(p[0], p[1], p[2]);
-    if (any_marked) position_of_original.emplace(std::array<float, 3>{p[0], p[1], p[2]}, remap[vh.idx()]);
+    if (any_marked)
+      position_of_original.emplace(std::array<float, 3>{p[0], p[1], p[2]}, remap[vh.idx()]);
   }
   for (const auto vh : om.vertices()) {
     if (remap[vh.idx()] >= 0) continue;
@@ -126,7 +128,8 @@ Status write_ply(const TriMesh& mesh, const std::string& path, const MeshWriteOp
   const char* type = options.double_precision ? "double" : "float";
   std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by giv\n";
   header += "element vertex " + std::to_string(mesh.V.size()) + "\n";
-  header += std::string("property ") + type + " x\nproperty " + type + " y\nproperty " + type + " z\n";
+  header +=
+      std::string("property ") + type + " x\nproperty " + type + " y\nproperty " + type + " z\n";
   header += "element face " + std::to_string(mesh.F.size()) + "\n";
   header += "property list uchar int vertex_indices\nend_header\n";
   std::vector<unsigned char> buf(header.begin(), header.end());

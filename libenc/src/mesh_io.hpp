@@ -22,8 +22,10 @@ struct MeshWriteOptions {
 };
 
 // Writes by extension: ".obj" (case-insensitive) -> OBJ, anything else -> binary little-endian PLY.
-Status write_mesh(const TriMesh& mesh, const std::string& path, const MeshWriteOptions& options = {});
-Status write_ply(const TriMesh& mesh, const std::string& path, const MeshWriteOptions& options = {});
+Status write_mesh(const TriMesh& mesh, const std::string& path,
+                  const MeshWriteOptions& options = {});
+Status write_ply(const TriMesh& mesh, const std::string& path,
+                 const MeshWriteOptions& options = {});
 // OBJ with 9 significant digits (float32 values round-trip exactly).
 Status write_obj(const TriMesh& mesh, const std::string& path);
 

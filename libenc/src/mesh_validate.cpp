@@ -68,7 +68,8 @@ Status validate_mesh(const TriMesh& mesh, const std::string& name, const Validat
     return fail();
   }
   for (const auto& p : mesh.V) {
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) ++r.nonfinite_vertices;
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      ++r.nonfinite_vertices;
   }
   for (const auto& f : mesh.F) {
     for (int v : f) {
@@ -94,7 +95,8 @@ Status validate_mesh(const TriMesh& mesh, const std::string& name, const Validat
   r.isolated_vertices = static_cast<int>(topo.isolated_vertices.size());
   std::vector<char> keep(mesh.F.size(), 1);
   if (r.degenerate_faces || r.duplicate_faces) {
-    const std::string what = std::to_string(r.degenerate_faces) + " degenerate faces (repeated vertex), " +
+    const std::string what = std::to_string(r.degenerate_faces) +
+                             " degenerate faces (repeated vertex), " +
                              std::to_string(r.duplicate_faces) + " duplicate faces";
     if (!options.drop_degenerate_faces) {
       r.errors.push_back(what);
@@ -120,14 +122,15 @@ Status validate_mesh(const TriMesh& mesh, const std::string& name, const Validat
   for (const auto& c : topo.components) r.component_faces.push_back(c.num_faces);
   std::sort(r.component_faces.begin(), r.component_faces.end(), std::greater<int>());
   if (topo.components.size() > 1) {
-    const std::string what = std::to_string(topo.components.size()) + " components (faces: " +
-                             join_sizes(r.component_faces, 8) + ")";
+    const std::string what = std::to_string(topo.components.size()) +
+                             " components (faces: " + join_sizes(r.component_faces, 8) + ")";
     if (!options.keep_largest_component) {
       r.errors.push_back(what);
     } else {
       int best = 0;
       for (size_t c = 1; c < topo.components.size(); ++c) {
-        if (topo.components[c].num_faces > topo.components[best].num_faces) best = static_cast<int>(c);
+        if (topo.components[c].num_faces > topo.components[best].num_faces)
+          best = static_cast<int>(c);
       }
       std::vector<char> k(clean.F.size(), 0);
       for (size_t f = 0; f < clean.F.size(); ++f) k[f] = topo.face_component[f] == best;

@@ -24,18 +24,18 @@ struct ValidationOptions {
 };
 
 struct ValidationReport {
-  int vertices = 0, faces = 0;              // of the input
-  int nonfinite_vertices = 0;               // NaN or infinite coordinates
-  int bad_indices = 0;                      // face indices outside [0, V)
-  int degenerate_faces = 0;                 // repeated vertex index
-  int duplicate_faces = 0;                  // same vertex set as an earlier face
-  int zero_area_faces = 0;                  // distinct indices, (near) zero area: warning only
-  int isolated_vertices = 0;                // referenced by no face (removed in the output)
+  int vertices = 0, faces = 0;  // of the input
+  int nonfinite_vertices = 0;   // NaN or infinite coordinates
+  int bad_indices = 0;          // face indices outside [0, V)
+  int degenerate_faces = 0;     // repeated vertex index
+  int duplicate_faces = 0;      // same vertex set as an earlier face
+  int zero_area_faces = 0;      // distinct indices, (near) zero area: warning only
+  int isolated_vertices = 0;    // referenced by no face (removed in the output)
   int nonmanifold_edges = 0, nonmanifold_vertices = 0, inconsistent_edges = 0;
   int boundary_edges = 0, boundary_loops = 0;
-  std::vector<int> component_faces;         // face count per component, largest first
-  int genus = -1;                           // of the output mesh; -1 if not one manifold component
-  int euler = 0;                            // of the output mesh
+  std::vector<int> component_faces;  // face count per component, largest first
+  int genus = -1;                    // of the output mesh; -1 if not one manifold component
+  int euler = 0;                     // of the output mesh
   // What keep_largest_component dropped.
   int dropped_components = 0, dropped_faces = 0, dropped_vertices = 0;
   std::vector<std::string> errors;    // fatal defects
@@ -46,10 +46,10 @@ struct ValidationReport {
   std::string summary(const std::string& name) const;
 };
 
-// Validates `mesh`. On success (no fatal defect) writes the cleaned mesh (degenerate/duplicate faces
-// and unreferenced vertices removed, other components dropped if asked) to `*out` when non-null.
-// Returns kBadMesh naming `name` and every fatal defect otherwise; `*report` (optional) is filled in
-// both cases.
+// Validates `mesh`. On success (no fatal defect) writes the cleaned mesh (degenerate/duplicate
+// faces and unreferenced vertices removed, other components dropped if asked) to `*out` when
+// non-null. Returns kBadMesh naming `name` and every fatal defect otherwise; `*report` (optional)
+// is filled in both cases.
 Status validate_mesh(const TriMesh& mesh, const std::string& name, const ValidationOptions& options,
                      TriMesh* out, ValidationReport* report = nullptr);
 

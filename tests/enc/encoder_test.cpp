@@ -5,13 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <random>
-
-#include <Eigen/Geometry>
 
 #include "h264_encoder.hpp"
 #include "mesh_io.hpp"
@@ -31,11 +30,11 @@ using enc::TriMesh;
 TriMesh icosphere(int levels) {
   const double t = (1 + std::sqrt(5.0)) / 2;
   TriMesh m;
-  m.V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+  m.V = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.F = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
          {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (auto& v : m.V) v.normalize();
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<int, int>, int> mid;
@@ -69,10 +68,10 @@ TriMesh synthetic_frame(int t) {
   q.normalize();
   const Eigen::Matrix3d R = q.toRotationMatrix();
   const double ph = 0.15 * t;
-  const Eigen::Vector3d dirs[4] = {
-      Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(std::cos(ph), -0.2, std::sin(ph)).normalized(),
-      Eigen::Vector3d(-1, -0.1 + 0.2 * std::sin(ph), 0.1).normalized(),
-      Eigen::Vector3d(0.2, -1, 0.3 * std::cos(ph)).normalized()};
+  const Eigen::Vector3d dirs[4] = {Eigen::Vector3d(0, 1, 0),
+                                   Eigen::Vector3d(std::cos(ph), -0.2, std::sin(ph)).normalized(),
+                                   Eigen::Vector3d(-1, -0.1 + 0.2 * std::sin(ph), 0.1).normalized(),
+                                   Eigen::Vector3d(0.2, -1, 0.3 * std::cos(ph)).normalized()};
   const double len[4] = {0.5, 0.8 + 0.2 * std::sin(ph), 0.7, 0.6};
   TriMesh m = base;
   for (auto& v : m.V) {
@@ -206,7 +205,6 @@ TEST(Encoder, Deterministic) {
   EXPECT_GE(a.stats[1].temporal_mse_8bit, 0);
 }
 
-
 TEST(Encoder, LargestComponentOptionDropsTheRest) {
   TriMesh two = synthetic_frame(0);
   TriMesh small = icosphere(1);
@@ -273,7 +271,8 @@ std::pair<double, double> distance_to_input(const TriMesh& out, const TriMesh& i
   double worst = 0, sum = 0;
   for (const auto& p : out.V) {
     double best = 1e300;
-    for (const auto& f : in.F) best = std::min(best, point_triangle_dist2(p, in.V[f[0]], in.V[f[1]], in.V[f[2]]));
+    for (const auto& f : in.F)
+      best = std::min(best, point_triangle_dist2(p, in.V[f[0]], in.V[f[1]], in.V[f[2]]));
     worst = std::max(worst, std::sqrt(best));
     sum += std::sqrt(best);
   }
@@ -306,9 +305,10 @@ TEST(Encoder, EndToEndWatertightAndClose) {
         const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
         // Both directions: decoded samples lie on the input, and the input is covered.
         const auto [back_worst, back_mean] = distance_to_input(synthetic_frame(t), d.meshes[t]);
-        std::printf("[   info   ] frame %d: decoded->input mean %.5f max %.5f, input->decoded "
-                    "mean %.5f max %.5f (of the diagonal)\n",
-                    t, mean, worst, back_mean, back_worst);
+        std::printf(
+            "[   info   ] frame %d: decoded->input mean %.5f max %.5f, input->decoded "
+            "mean %.5f max %.5f (of the diagonal)\n",
+            t, mean, worst, back_mean, back_worst);
         EXPECT_LT(mean, 0.002) << "frame " << t;
         EXPECT_LT(worst, 0.01) << "frame " << t;
         EXPECT_LT(back_mean, 0.005) << "frame " << t;

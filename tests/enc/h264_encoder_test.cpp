@@ -40,13 +40,14 @@ PlanarImage make_image(int w, int h, int bits, int t, uint32_t seed) {
 
 std::vector<int> nal_types(const AccessUnit& au) {
   std::vector<int> t;
-  for_each_nal(au.bytes.data(), au.bytes.size(), [&](int type, const uint8_t*, size_t) {
-    t.push_back(type);
-  });
+  for_each_nal(au.bytes.data(), au.bytes.size(),
+               [&](int type, const uint8_t*, size_t) { t.push_back(type); });
   return t;
 }
 
-bool has(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+bool has(const std::vector<int>& v, int x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
 
 TEST(H264Encoder, AnnexBParsing) {
   const uint8_t s[] = {0, 0, 0, 1, 0x67, 1, 2, 0, 0, 1, 0x68, 3, 0, 0, 0, 1, 0x65, 9, 0, 0};

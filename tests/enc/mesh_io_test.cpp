@@ -1,5 +1,4 @@
 #include "mesh_io.hpp"
-#include "mesh_validate.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "mesh_validate.hpp"
 
 namespace giv::enc {
 namespace {
@@ -86,12 +87,14 @@ TEST(MeshIo, ObjRoundTrip) {
 
 TEST(MeshIo, ReadsAsciiPlyOffAndStl) {
   const std::string ply = temp_path("a.ply");
-  write_text(ply,
-             "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
-             "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
-             "0 0 0\n1 0 0\n0 1 0\n0 0 1.25\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  write_text(
+      ply,
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n0 0 1.25\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   const std::string off = temp_path("a.off");
-  write_text(off, "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1.25\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  write_text(off,
+             "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1.25\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   for (const auto& p : {ply, off}) {
     TriMesh r;
     const Status s = read_mesh(p, &r);

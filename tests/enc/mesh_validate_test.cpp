@@ -26,7 +26,8 @@ TriMesh torus(int n, int m) {
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < m; ++j) {
       const double u = 2 * M_PI * i / n, v = 2 * M_PI * j / m;
-      t.V.push_back({(2 + std::cos(v)) * std::cos(u), (2 + std::cos(v)) * std::sin(u), std::sin(v)});
+      t.V.push_back(
+          {(2 + std::cos(v)) * std::cos(u), (2 + std::cos(v)) * std::sin(u), std::sin(v)});
     }
   }
   auto id = [&](int i, int j) { return ((i + n) % n) * m + (j + m) % m; };
@@ -154,7 +155,7 @@ TEST(MeshValidate, NonManifoldVertex) {
 
 TEST(MeshValidate, OpenBoundaries) {
   TriMesh m = torus(8, 6);
-  m.F.erase(m.F.begin());  // one hole
+  m.F.erase(m.F.begin());       // one hole
   m.F.erase(m.F.begin() + 20);  // a second, separate hole
   ValidationReport r;
   const Status s = validate_mesh(m, "open.ply", {}, nullptr, &r);

@@ -1,7 +1,7 @@
-// GIV encoder: public API. Frames (closed triangle meshes whose connectivity may change every frame)
-// go in one at a time; a GIV file comes out through a byte sink. Per frame: validation -> invariant
-// cut graph -> cut open and map to the square -> an N x N geometry image per tier. Frames are
-// grouped into segments (at most `gop` frames sharing one boundary layout); each segment is
+// GIV encoder: public API. Frames (closed triangle meshes whose connectivity may change every
+// frame) go in one at a time; a GIV file comes out through a byte sink. Per frame: validation ->
+// invariant cut graph -> cut open and map to the square -> an N x N geometry image per tier. Frames
+// are grouped into segments (at most `gop` frames sharing one boundary layout); each segment is
 // quantized with one origin/extent and coded as one closed H.264 4:4:4 GOP per tier.
 //
 // Deterministic: the same frames and options give a byte-identical file, whatever `threads` is.
@@ -42,18 +42,18 @@ struct EncoderOptions {
   int bit_depth = 10;                       // 10 (yuv444p10le) or 8 (yuv444p; previews)
   enum class Rate { kQp, kCrf, kBitrate };
   Rate rate = Rate::kQp;
-  int qp = 20;                 // kQp, 0..51
-  double crf = 20;             // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
-  int bitrate_kbps = 0;        // kBitrate: average bitrate per tier
-  bool lossless = false;       // qp 0: the geometry images are coded bit-exactly
-  int gop = 30;                // frames per segment (IDR in every tier at every segment start and
-                               // every layout change)
-  bool temporal = true;        // false = baseline: fresh cut and layout every frame (GIS baseline)
+  int qp = 20;            // kQp, 0..51
+  double crf = 20;        // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
+  int bitrate_kbps = 0;   // kBitrate: average bitrate per tier
+  bool lossless = false;  // qp 0: the geometry images are coded bit-exactly
+  int gop = 30;           // frames per segment (IDR in every tier at every segment start and
+                          // every layout change)
+  bool temporal = true;   // false = baseline: fresh cut and layout every frame (GIS baseline)
   bool largest_component = false;  // keep only the largest component of each frame
   uint32_t fps_num = 30, fps_den = 1;
-  int threads = 2;             // 1: everything on the caller's thread; >= 2: a worker thread
-                               // charts and codes frame t while the caller's thread builds the
-                               // cut graph of frame t+1. x264 always runs single-threaded.
+  int threads = 2;                // 1: everything on the caller's thread; >= 2: a worker thread
+                                  // charts and codes frame t while the caller's thread builds the
+                                  // cut graph of frame t+1. x264 always runs single-threaded.
   std::string preset = "medium";  // x264 preset
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
@@ -63,10 +63,10 @@ struct EncoderOptions {
 struct EncoderSummary {
   int frames = 0;
   int segments = 0;
-  int layouts = 0;                     // distinct boundary layouts
-  std::vector<uint64_t> tier_bytes;    // H.264 bytes per tier
-  uint64_t total_bytes = 0;            // whole file
-  double seconds = 0;                  // wall time from create() to finish()
+  int layouts = 0;                   // distinct boundary layouts
+  std::vector<uint64_t> tier_bytes;  // H.264 bytes per tier
+  uint64_t total_bytes = 0;          // whole file
+  double seconds = 0;                // wall time from create() to finish()
   double seconds_features = 0, seconds_chart = 0, seconds_video = 0;  // summed per stage
 };
 
