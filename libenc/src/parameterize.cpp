@@ -392,6 +392,14 @@ Status parameterize(const CutMesh& mesh,
   std::vector<std::vector<Eigen::Vector2d>> best;
   double best_stretch = std::numeric_limits<double>::infinity();
   int best_flips = std::numeric_limits<int>::max();
+  // The sparsity pattern is the same in every reweighting iteration: order and analyze it once.
+  Ldlt ldlt;
+  bool analyzed = false;
+  auto factor = [&](const SpMat& m) {
+    if (!analyzed) ldlt.analyzePattern(m), analyzed = true;
+    ldlt.factorize(m);
+    return ldlt.info() == Eigen::Success;
+  };
   for (int iter = 0; iter <= options.stretch_iterations; ++iter) {
     // Rows of free vertices: sum_j W_ij (u_i - u_j) = 0, fixed neighbours to the right-hand side.
     // The symmetrized matrix S (weights (W_ij + W_ji)/2) has the same pattern; it is the system
@@ -445,8 +453,7 @@ Status parameterize(const CutMesh& mesh,
         case ParamOptions::Solver::kLDLT: {
           SpMat sm;
           fill_compressed(n, outer, inner, sval, &sm);  // == A for Tutte weights
-          Ldlt ldlt(sm);
-          if (ldlt.info() != Eigen::Success)
+          if (!factor(sm))
             return Status(StatusCode::kInternal, "parameterize: LDLT factorization failed");
           ldlt_solve_block(ldlt, rhs, &x);
           break;
@@ -478,14 +485,13 @@ Status parameterize(const CutMesh& mesh,
         default: {
           SpMat sm;
           fill_compressed(n, outer, inner, sval, &sm);
-          Ldlt pre(sm);
-          if (pre.info() != Eigen::Success)
+          if (!factor(sm))
             return Status(StatusCode::kInternal,
                           "parameterize: preconditioner factorization failed");
-          ldlt_solve_block(pre, rhs, &x);
+          ldlt_solve_block(ldlt, rhs, &x);
           stats->iterations += solver == ParamOptions::Solver::kGMRESLDLT
-                                   ? gmres_block(a, pre, rhs, options.tolerance, &x)
-                                   : bicgstab_block(a, pre, rhs, options.tolerance, &x);
+                                   ? gmres_block(a, ldlt, rhs, options.tolerance, &x)
+                                   : bicgstab_block(a, ldlt, rhs, options.tolerance, &x);
         }
       }
       if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");

@@ -267,6 +267,18 @@ TEST(Chart, SambaFrames) {
     EXPECT_EQ(cl.euler, 2);
     EXPECT_GT(cl.volume, 0);
   }
+  // This simple 5-leaf cut leaves the torso and dress strongly compressed (a few faces below the
+  // zero-area threshold); stretch reweighting removes that.
+  o.stretch_iterations = 5;
+  ChartResult rs;
+  ASSERT_TRUE(chart_frame(a, cut, o, nullptr, &rs).is_ok());
+  std::cout << "samba stretch " << ra.stats.stretch_l2 << " -> " << rs.stats.stretch_l2
+            << " with 5 reweighting iterations (zero-area " << ra.stats.zero_area << " -> "
+            << rs.stats.zero_area << ", param " << 1e3 * rs.stats.seconds_param << " ms)\n";
+  EXPECT_EQ(rs.stats.flipped, 0);
+  EXPECT_EQ(rs.stats.zero_area, 0);
+  EXPECT_EQ(rs.stats.unfilled, 0);
+  EXPECT_LT(rs.stats.stretch_l2, ra.stats.stretch_l2);
 }
 
 }  // namespace
