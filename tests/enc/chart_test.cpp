@@ -30,7 +30,7 @@ const float* sample(const GeometryImage& img, uint32_t s) {
 
 // Everything a decoder relies on, for one charted frame.
 void check_chart(const TriMesh& mesh, const CutGraph& cut, const ChartResult& r,
-                 double max_input_gap) {
+                 double max_input_gap, int expected_euler = 2) {
   ASSERT_TRUE(check_layout(r.layout).is_ok()) << check_layout(r.layout).message();
   EXPECT_EQ(r.layout.node_count, cut.nodes.size());
   EXPECT_EQ(r.layout.paths.size(), cut.paths.size());
@@ -70,7 +70,7 @@ void check_chart(const TriMesh& mesh, const CutGraph& cut, const ChartResult& r,
     const Closure cl = closure(w);
     EXPECT_EQ(cl.boundary_edges, 0);
     EXPECT_EQ(cl.nonmanifold_edges, 0);
-    EXPECT_EQ(cl.euler, 2);
+    EXPECT_EQ(cl.euler, expected_euler);
     EXPECT_GT(cl.volume, 0) << "grid triangles must face outward";
     EXPECT_LT(max_distance(w.V, mesh), 1e-5 * diag);
     EXPECT_LT(max_distance(mesh.V, w), max_input_gap * diag) << "tier " << t;
@@ -199,6 +199,40 @@ TEST(Chart, InvariantToTriangulation) {
             << control << "\n";
   EXPECT_LT(diff, 0.03);
   EXPECT_GT(control, 3 * diff);
+}
+
+TEST(Chart, TorusCutByTwoLoops) {
+  // Genus 1: a meridian and a longitude through one basepoint (what tree-cotree gives on a grid).
+  const int nu = 40, nv = 16;
+  TriMesh m;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      m.V.push_back(Eigen::Vector3d((1 + 0.4 * std::cos(v)) * std::cos(u),
+                                    (1 + 0.4 * std::cos(v)) * std::sin(u), 0.4 * std::sin(v)));
+    }
+  auto id = [&](int i, int j) { return (i % nu) * nv + (j % nv); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      m.F.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.F.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  CutGraph cut;
+  cut.genus = 1;
+  cut.structure_key = 11;
+  cut.nodes = {{id(0, 0), 0, 0}};
+  CutGraph::Path a{0, 0, {}, false}, b{0, 0, {}, false};
+  for (int i = 0; i <= nu; ++i) a.vertices.push_back(id(i, 0));
+  for (int j = 0; j <= nv; ++j) b.vertices.push_back(id(0, j));
+  cut.paths = {a, b};
+  ChartOptions o;
+  o.grid_sizes = {65};
+  ChartResult r;
+  const Status s = chart_frame(m, cut, o, nullptr, &r);
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  EXPECT_EQ(r.layout.genus, 1);
+  EXPECT_EQ(r.allocation.walk.size(), 4u);  // a b a^-1 b^-1
+  check_chart(m, cut, r, 0.05, 0);
 }
 
 TEST(Chart, RejectsBadOptions) {
