@@ -235,6 +235,31 @@ TEST(Chart, TorusCutByTwoLoops) {
   check_chart(m, cut, r, 0.05, 0);
 }
 
+TEST(Chart, OpenMeshHoleStaysOpen) {
+  std::vector<int> ring;
+  int attach = -1;
+  const TriMesh m = holed_sphere(3, {0, 0, 1}, &ring);
+  const CutGraph cut = holed_sphere_cut(m, ring, &attach);
+  ChartOptions o;
+  o.grid_sizes = {65};
+  ChartResult r;
+  const Status s = chart_frame(m, cut, o, nullptr, &r);
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  ASSERT_TRUE(check_layout(r.layout).is_ok());
+  EXPECT_EQ(r.stats.flipped, 0);
+  EXPECT_EQ(r.stats.zero_area, 0);
+  EXPECT_EQ(r.stats.unfilled, 0);
+  // Welded, only the hole remains open: its intervals are the boundary edges; a disk (chi = 1).
+  const int hole = int(cut.paths.size()) - 1;
+  uint32_t hole_intervals = 0;
+  for (const auto& seg : r.layout.tiers[0].segments)
+    if (seg.path == hole) hole_intervals += seg.length;
+  const Closure cl = closure(weld_grid(r.images[0], r.layout, 0));
+  EXPECT_EQ(cl.boundary_edges, int(hole_intervals));
+  EXPECT_EQ(cl.nonmanifold_edges, 0);
+  EXPECT_EQ(cl.euler, 1);
+}
+
 TEST(Chart, RejectsBadOptions) {
   const TriMesh m = icosphere(2);
   const CutGraph cut = tree_cut(m, 0, {extreme_vertex(m, -m.V[0])});

@@ -111,55 +111,11 @@ TEST(CutOpen, ShortSlits) {
   EXPECT_EQ(boundary_vertices(r.mesh).size(), 4u);
 }
 
-// Icosphere with the faces around one vertex removed: one hole, compacted.
-TriMesh holed_sphere(int level, const Eigen::Vector3d& at, std::vector<int>* ring) {
-  TriMesh m = icosphere(level);
-  const int h = extreme_vertex(m, at);
-  TriMesh out;
-  std::vector<int> remap(m.V.size(), -1);
-  for (const auto& f : m.F) {
-    if (f[0] == h || f[1] == h || f[2] == h) continue;
-    std::array<int, 3> nf;
-    for (int c = 0; c < 3; ++c) {
-      if (remap[f[c]] < 0) remap[f[c]] = int(out.V.size()), out.V.push_back(m.V[f[c]]);
-      nf[c] = remap[f[c]];
-    }
-    out.F.push_back(nf);
-  }
-  // The hole loop in the order of the removed fan (next of h in each removed face).
-  std::map<int, int> next;
-  for (const auto& f : m.F)
-    for (int c = 0; c < 3; ++c)
-      if (f[c] == h) next[remap[f[(c + 1) % 3]]] = remap[f[(c + 2) % 3]];
-  ring->clear();
-  int v = next.begin()->first;
-  do {
-    ring->push_back(v);
-    v = next[v];
-  } while (v != ring->front());
-  return out;
-}
-
 TEST(CutOpen, HoleBoundaryGetsNoMate) {
   std::vector<int> ring;
+  int attach = -1;
   const TriMesh m = holed_sphere(3, {0, 0, 1}, &ring);
-  const int centre = extreme_vertex(m, {0, -1, 0});
-  // Attach the hole at its ring vertex nearest the centre so the tree path meets it there first.
-  int attach = ring[0];
-  for (int v : ring)
-    if ((m.V[v] - m.V[centre]).norm() < (m.V[attach] - m.V[centre]).norm()) attach = v;
-  std::rotate(ring.begin(), std::find(ring.begin(), ring.end(), attach), ring.end());
-  CutGraph g = tree_cut(m, centre, {attach, extreme_vertex(m, {1, 0.3, -0.5})});
-  int attach_node = -1;
-  for (size_t i = 0; i < g.nodes.size(); ++i)
-    if (g.nodes[i].vertex == attach) attach_node = int(i), g.nodes[i].kind = 3;
-  ASSERT_GE(attach_node, 0);
-  CutGraph::Path hole;
-  hole.start_node = hole.end_node = attach_node;
-  hole.vertices = ring;
-  hole.vertices.push_back(attach);
-  hole.is_hole_boundary = true;
-  g.paths.push_back(hole);
+  CutGraph g = holed_sphere_cut(m, ring, &attach);
 
   CutOpenResult r;
   const Status s = cut_open(m, g, &r);
