@@ -124,8 +124,11 @@ void check_mesh(const giv_avc_mesh& m, const TriMesh& in, int genus, double tol,
                e.second);
   const long chi = long(m.vertex_count) - long(directed.size() / 2) + long(m.triangle_count);
   FUZZ_CHECK(chi == 2 - 2 * genus, "frame %u: V - E + F = %ld, genus %d", m.frame, chi, genus);
+  // Distance to the input surface for up to 96 vertices spread over the mesh (brute force over the
+  // input triangles: every vertex would take minutes under ASan on the performer).
   double worst = 0;
-  for (uint32_t v = 0; v < m.vertex_count; ++v) {
+  const uint32_t stride = m.vertex_count > 96 ? m.vertex_count / 96 : 1;
+  for (uint32_t v = 0; v < m.vertex_count; v += stride) {
     const V3 p(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
     double best = 1e300;
     for (const auto& f : in.F) best = std::min(best, point_triangle(p, in.V[f[0]], in.V[f[1]], in.V[f[2]]));

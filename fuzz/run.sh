@@ -28,6 +28,8 @@ seeds=()
 # decoder limits far below it).
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+timeout=30
+[ "$target" = fuzz_roundtrip ] && timeout=180  # each input encodes three times (seconds under ASan)
 exec nice -n 10 "$build/fuzz/$target" -max_total_time="$seconds" -rss_limit_mb=2560 \
-  -malloc_limit_mb=512 -timeout=30 -dict=fuzz/giv.dict -artifact_prefix="$art" \
+  -malloc_limit_mb=512 -timeout=$timeout -dict=fuzz/giv.dict -artifact_prefix="$art" \
   -print_final_stats=1 "$@" "$work" "${seeds[@]}"
