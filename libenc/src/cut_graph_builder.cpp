@@ -25,11 +25,11 @@ double since(Clock::time_point t0) {
 
 // How an addition attaches to the graph built before it.
 enum AttachKind {
-  kAttachCentre = 0,   // at the centre vertex
-  kAttachPathStart,    // at the attachment vertex of an earlier addition (a branch node)
-  kAttachPathEnd,      // at the tip of an earlier addition
-  kAttachPathInterior, // inside an earlier addition's path: a new branch node
-  kAttachRho0,         // on the handle loops (genus > 0)
+  kAttachCentre = 0,    // at the centre vertex
+  kAttachPathStart,     // at the attachment vertex of an earlier addition (a branch node)
+  kAttachPathEnd,       // at the tip of an earlier addition
+  kAttachPathInterior,  // inside an earlier addition's path: a new branch node
+  kAttachRho0,          // on the handle loops (genus > 0)
 };
 
 // One path of the construction order: from the attachment vertex (path[0]) to the feature tip or
@@ -99,9 +99,9 @@ struct Frame {
   std::vector<char> in_graph;
   std::vector<char> cut_edge;
   std::vector<std::pair<int, double>> edge_key;  // (addition index or -1 for rho0, position)
-  std::vector<int> edge_from;  // the endpoint nearer the start of its addition / loop
-  std::vector<int> rho0;                         // vertices of the handle loops
-  std::vector<int> rho0_nodes;                   // their branch vertices, in loop order
+  std::vector<int> edge_from;   // the endpoint nearer the start of its addition / loop
+  std::vector<int> rho0;        // vertices of the handle loops
+  std::vector<int> rho0_nodes;  // their branch vertices, in loop order
   std::vector<Addition> adds;
   std::vector<char> hole_linked;
 
@@ -138,8 +138,8 @@ std::vector<double> arc_of(const Frame& fr, const std::vector<int>& path) {
 
 // Masks for searches: `blocked` = current graph, linked hole boundaries (except their attachment),
 // plus `extra`; `terminal` = unlinked tips and unlinked hole boundary vertices, minus `allow`.
-void make_masks(const Frame& fr, const std::vector<int>& pending_tips,
-                std::vector<char>* blocked, std::vector<char>* terminal) {
+void make_masks(const Frame& fr, const std::vector<int>& pending_tips, std::vector<char>* blocked,
+                std::vector<char>* terminal) {
   blocked->assign(fr.nv, 0);
   terminal->assign(fr.nv, 0);
   for (int v = 0; v < fr.nv; ++v) {
@@ -723,8 +723,8 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match) {
     }
     const auto t0 = Clock::now();
     int reached = -1;
-    int v0 = choose_attachment(fr, prior, static_cast<int>(j), tip, tip_sources, blocked,
-                               terminal, &reached);
+    int v0 = choose_attachment(fr, prior, static_cast<int>(j), tip, tip_sources, blocked, terminal,
+                               &reached);
     *seconds_match += since(t0);
     if (v0 < 0) return false;
     if (ap.kind == 0) {
@@ -951,8 +951,8 @@ Status validate_cut_graph(const TriMesh& mesh, const MeshTopology& topo, const C
     const auto& vs = P.vertices;
     const std::string ps = "path " + std::to_string(p) + ": ";
     if (vs.size() < 2) return fail(ps + "fewer than 2 vertices");
-    if (P.start_node < 0 || P.start_node >= static_cast<int>(cut.nodes.size()) ||
-        P.end_node < 0 || P.end_node >= static_cast<int>(cut.nodes.size())) {
+    if (P.start_node < 0 || P.start_node >= static_cast<int>(cut.nodes.size()) || P.end_node < 0 ||
+        P.end_node >= static_cast<int>(cut.nodes.size())) {
       return fail(ps + "bad node index");
     }
     if (cut.nodes[P.start_node].vertex != vs.front() || cut.nodes[P.end_node].vertex != vs.back()) {
@@ -1060,7 +1060,9 @@ CutGraphBuilder::CutGraphBuilder(CutGraphOptions options)
 CutGraphBuilder::~CutGraphBuilder() = default;
 CutGraphBuilder::CutGraphBuilder(CutGraphBuilder&&) noexcept = default;
 CutGraphBuilder& CutGraphBuilder::operator=(CutGraphBuilder&&) noexcept = default;
-const CutGraphOptions& CutGraphBuilder::options() const { return impl_->opt; }
+const CutGraphOptions& CutGraphBuilder::options() const {
+  return impl_->opt;
+}
 
 void CutGraphBuilder::reset() {
   impl_->tracker.reset();
@@ -1090,7 +1092,8 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   const bool same_conn = im.topo && mesh.F == im.cache_F && mesh.V.size() == im.cache_nv;
   for (size_t v = 0; v < mesh.V.size(); ++v) {
     if (!mesh.V[v].allFinite()) {
-      return Status(StatusCode::kBadMesh, "cut graph: vertex " + std::to_string(v) + " is not finite");
+      return Status(StatusCode::kBadMesh,
+                    "cut graph: vertex " + std::to_string(v) + " is not finite");
     }
   }
   std::shared_ptr<const MeshTopology> topo_sp = same_conn ? im.topo : nullptr;
@@ -1106,8 +1109,9 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
                                             " connected components (need 1)");
   }
   if (!topo.degenerate_faces.empty()) {
-    return Status(StatusCode::kBadMesh, "cut graph: " + std::to_string(topo.degenerate_faces.size()) +
-                                            " degenerate faces (repeated vertex index)");
+    return Status(StatusCode::kBadMesh,
+                  "cut graph: " + std::to_string(topo.degenerate_faces.size()) +
+                      " degenerate faces (repeated vertex index)");
   }
   if (!topo.nonmanifold_edges.empty() || !topo.nonmanifold_vertices.empty()) {
     return Status(StatusCode::kBadMesh,
@@ -1142,8 +1146,7 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
     mu_sp = std::make_shared<MuResult>(*im.mu);
     mu_sp->area = 0;  // the scale must follow the current geometry
     for (const auto& f : mesh.F) {
-      mu_sp->area +=
-          0.5 * (mesh.V[f[1]] - mesh.V[f[0]]).cross(mesh.V[f[2]] - mesh.V[f[0]]).norm();
+      mu_sp->area += 0.5 * (mesh.V[f[1]] - mesh.V[f[0]]).cross(mesh.V[f[2]] - mesh.V[f[0]]).norm();
     }
     st.mu_reused = true;
   } else {

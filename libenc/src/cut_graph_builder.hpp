@@ -31,10 +31,10 @@ struct CutGraphOptions {
   double mu_base_coeff = 0.005;  // base spacing r = sqrt(coeff * area)
   int mu_max_bases = 16;  // cap on mu bases (each is one Dijkstra); 12-256 give the same tips
   int max_extremities = 16;
-  double nms_radius = 0.05;   // geodesic non-maximum suppression (fraction of sqrt(area)), 0 = off
-  int mrf_nodes = 8;          // K: MRF nodes per path at fractions k/K of its length
-  int mrf_labels = 40;        // max candidate vertices per MRF node
-  double mrf_radius = 0.04;   // label search radius (fraction of sqrt(area)), at least 3 edges
+  double nms_radius = 0.05;  // geodesic non-maximum suppression (fraction of sqrt(area)), 0 = off
+  int mrf_nodes = 8;         // K: MRF nodes per path at fractions k/K of its length
+  int mrf_labels = 40;       // max candidate vertices per MRF node
+  double mrf_radius = 0.04;  // label search radius (fraction of sqrt(area)), at least 3 edges
   // Heat-method distance fields (signatures, MRF unaries) up to this many vertices, edge-graph
   // Dijkstra above. Heat is unbiased across re-meshings (samba-mixed, 125-1000 vertices: 2
   // instead of 5 structure changes in 175 frames) but its factorization costs ~40-80 ms at 10k

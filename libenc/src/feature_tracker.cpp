@@ -98,7 +98,8 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
   fr.heat = heat && heat->ready();
   const double diag = bbox_diagonal(mesh);
   std::vector<char> on_boundary(nv, 0);
-  for (int e : topo.boundary_edges) on_boundary[topo.edges[e].v0] = on_boundary[topo.edges[e].v1] = 1;
+  for (int e : topo.boundary_edges)
+    on_boundary[topo.edges[e].v0] = on_boundary[topo.edges[e].v1] = 1;
 
   // 1. Candidate extremities: persistent maxima (weaker ones only if they continue a track).
   const double tau = opt_.persistence;
@@ -212,7 +213,8 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
       }
     }
   }
-  if (centre < 0) return Status(StatusCode::kBadMesh, "features: no interior vertex for the centre");
+  if (centre < 0)
+    return Status(StatusCode::kBadMesh, "features: no interior vertex for the centre");
 
   // 5. Extremities: matched ones keep their id, unmatched strong ones are born, weak ones dropped.
   std::vector<int> order;

@@ -18,7 +18,7 @@
 namespace giv::enc {
 
 struct Feature {
-  int id = -1;      // stable over time: 0 is the centre, extremities get 1, 2, ... in order of birth
+  int id = -1;  // stable over time: 0 is the centre, extremities get 1, 2, ... in order of birth
   int vertex = -1;  // mesh vertex of this frame
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double mu_n = 0;
@@ -32,10 +32,10 @@ struct FeatureFrame {
   // `scale` (= sqrt(area)) so they are comparable across frames.
   std::vector<std::vector<double>> dist;
   double scale = 1;
-  bool heat = false;    // dist fields from the heat method (else edge-graph Dijkstra)
-  int appeared = 0;     // extremities with no match in the previous frame
-  int vanished = 0;     // previous extremities with no match now
-  bool first = true;    // no previous frame was used
+  bool heat = false;  // dist fields from the heat method (else edge-graph Dijkstra)
+  int appeared = 0;   // extremities with no match in the previous frame
+  int vanished = 0;   // previous extremities with no match now
+  bool first = true;  // no previous frame was used
 };
 
 struct FeatureOptions {

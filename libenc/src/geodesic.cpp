@@ -2,9 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <cmath>
 #include <functional>
 #include <queue>
 #include <utility>
@@ -38,8 +38,8 @@ void dijkstra(const MeshTopology& topo, const std::vector<double>& len, const Di
   dijkstra_grow(topo, len, q, out);
 }
 
-void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
-                   const DijkstraQuery& q, DijkstraResult* out) {
+void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len, const DijkstraQuery& q,
+                   DijkstraResult* out) {
   const int nv = topo.num_vertices;
   out->dist.resize(nv, kInfDist);
   out->parent.resize(nv, -1);
@@ -100,7 +100,8 @@ void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
 Status HeatGeodesic::init(const TriMesh& mesh, const MeshTopology& topo, double t_scale) {
   ready_ = false;
   nv_ = static_cast<int>(mesh.V.size());
-  if (nv_ == 0 || topo.edges.empty()) return Status(StatusCode::kBadMesh, "heat method: empty mesh");
+  if (nv_ == 0 || topo.edges.empty())
+    return Status(StatusCode::kBadMesh, "heat method: empty mesh");
   double sum = 0;
   for (const auto& e : topo.edges) sum += (mesh.V[e.v0] - mesh.V[e.v1]).norm();
   h_ = sum / topo.edges.size();

@@ -24,11 +24,11 @@ constexpr double kInfDist = std::numeric_limits<double>::infinity();
 std::vector<double> edge_lengths(const TriMesh& mesh, const MeshTopology& topo);
 
 struct DijkstraQuery {
-  std::vector<int> sources;  // all start at distance 0 (multi-source)
+  std::vector<int> sources;    // all start at distance 0 (multi-source)
   double max_dist = kInfDist;  // vertices farther than this are left unreached
   const std::vector<char>* blocked_vertex = nullptr;  // never entered (sources exempt)
   const std::vector<char>* blocked_edge = nullptr;    // never traversed
-  const std::vector<char>* target = nullptr;  // stop as soon as one of these is settled
+  const std::vector<char>* target = nullptr;          // stop as soon as one of these is settled
   const std::vector<char>* terminal = nullptr;  // may be reached but the search does not continue
                                                 // through them (e.g. other features)
   // A* with a consistent lower bound of the remaining distance to the target, times
@@ -54,8 +54,8 @@ void dijkstra(const MeshTopology& topo, const std::vector<double>& len, const Di
 // Incremental form: keeps out->dist/parent (must be sized) and lowers them with q.sources as new
 // zero-distance seeds; only the region that gets closer is visited. `settled` lists the vertices
 // whose distance changed.
-void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len,
-                   const DijkstraQuery& q, DijkstraResult* out);
+void dijkstra_grow(const MeshTopology& topo, const std::vector<double>& len, const DijkstraQuery& q,
+                   DijkstraResult* out);
 
 // Heat-method geodesics. init() assembles the cotangent Laplacian L and lumped mass M and factors
 // (M + tL) and (L + eps M) with SimplicialLDLT, t = t_scale * h^2 (h = mean edge length).

@@ -49,8 +49,7 @@ Status geodesic_integral(const TriMesh& mesh, const MeshTopology& topo,
   for (size_t f = 0; f < mesh.F.size(); ++f) {
     if (topo.face_edge[f][0] < 0) continue;
     const auto& F = mesh.F[f];
-    const double a =
-        0.5 * (mesh.V[F[1]] - mesh.V[F[0]]).cross(mesh.V[F[2]] - mesh.V[F[0]]).norm();
+    const double a = 0.5 * (mesh.V[F[1]] - mesh.V[F[0]]).cross(mesh.V[F[2]] - mesh.V[F[0]]).norm();
     r.area += a;
     for (int v : F) r.vertex_area[v] += a / 3.0;
   }

@@ -58,9 +58,8 @@ Status handle_loops(const MeshTopology& topo, const std::vector<double>& edge_le
     // Boundary edges go first so the virtual hole nodes join the cotree before any real edge.
     // Edges touching an open boundary also go first: a loop through them would touch the hole.
     const bool touches = on_boundary[E.v0] || on_boundary[E.v1];
-    const double w = E.num_faces == 1 || touches
-                         ? kInfDist
-                         : tree.dist[E.v0] + edge_len[e] + tree.dist[E.v1];
+    const double w =
+        E.num_faces == 1 || touches ? kInfDist : tree.dist[E.v0] + edge_len[e] + tree.dist[E.v1];
     dual.push_back({std::isnan(w) ? 1e300 : w, e, a, b});
   }
   std::sort(dual.begin(), dual.end(), [](const DualEdge& x, const DualEdge& y) {

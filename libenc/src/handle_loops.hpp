@@ -24,7 +24,8 @@ Status handle_loops(const MeshTopology& topo, const std::vector<double>& edge_le
 
 // Removes, repeatedly, cut vertices of degree 1 that are not in `keep`. cut_edge is a per-edge
 // flag, updated in place.
-void prune_cut(const MeshTopology& topo, const std::vector<char>& keep, std::vector<char>* cut_edge);
+void prune_cut(const MeshTopology& topo, const std::vector<char>& keep,
+               std::vector<char>* cut_edge);
 
 }  // namespace giv::enc
 

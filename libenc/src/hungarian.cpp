@@ -83,7 +83,8 @@ double hungarian(const std::vector<double>& cost, int rows, int cols,
 
 double match_with_dummies(const std::vector<double>& cost, int rows, int cols,
                           double unmatched_cost, std::vector<int>* row_to_col) {
-  return match_with_dummies(cost, rows, cols, std::vector<double>(std::max(rows, 0), unmatched_cost),
+  return match_with_dummies(cost, rows, cols,
+                            std::vector<double>(std::max(rows, 0), unmatched_cost),
                             std::vector<double>(std::max(cols, 0), unmatched_cost), row_to_col);
 }
 

@@ -1,7 +1,7 @@
 #include "mesh_topology.hpp"
 
-#include <algorithm>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -105,8 +105,8 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
       for (int i = start[v] + 1; i < start[v + 1]; ++i) {
         const HalfEdge x = sorted[i];
         int k = i - 1;
-        while (k >= start[v] && (sorted[k].key > x.key ||
-                                 (sorted[k].key == x.key && sorted[k].face > x.face))) {
+        while (k >= start[v] &&
+               (sorted[k].key > x.key || (sorted[k].key == x.key && sorted[k].face > x.face))) {
           sorted[k + 1] = sorted[k];
           --k;
         }
@@ -207,14 +207,12 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
       lo = lo.cwiseMin(mesh.V[v]);
       hi = hi.cwiseMax(mesh.V[v]);
     }
-    const double diag2 = t.isolated_vertices.size() == static_cast<size_t>(nv)
-                             ? 0.0
-                             : (hi - lo).squaredNorm();
+    const double diag2 =
+        t.isolated_vertices.size() == static_cast<size_t>(nv) ? 0.0 : (hi - lo).squaredNorm();
     for (int f = 0; f < nf; ++f) {
       if (t.face_edge[f][0] < 0) continue;
       const auto& F = mesh.F[f];
-      const double a2 =
-          (mesh.V[F[1]] - mesh.V[F[0]]).cross(mesh.V[F[2]] - mesh.V[F[0]]).norm();
+      const double a2 = (mesh.V[F[1]] - mesh.V[F[0]]).cross(mesh.V[F[2]] - mesh.V[F[0]]).norm();
       if (a2 <= 1e-14 * diag2) t.zero_area_faces.push_back(f);
     }
   }
@@ -327,8 +325,10 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
     for (const auto& le : t.boundary_loop_edges) {
       ++t.components[t.face_component[t.edges[le[0]].f0]].num_boundary_loops;
     }
-    for (int id : t.nonmanifold_edges) t.components[t.face_component[t.edges[id].f0]].manifold = false;
-    for (int id : t.inconsistent_edges) t.components[t.face_component[t.edges[id].f0]].manifold = false;
+    for (int id : t.nonmanifold_edges)
+      t.components[t.face_component[t.edges[id].f0]].manifold = false;
+    for (int id : t.inconsistent_edges)
+      t.components[t.face_component[t.edges[id].f0]].manifold = false;
     for (int v : t.nonmanifold_vertices) {
       t.components[t.face_component[t.vf_face[t.vf_begin[v]]]].manifold = false;
     }

@@ -24,9 +24,9 @@ struct MeshTopology {
   struct Component {
     int num_vertices = 0, num_edges = 0, num_faces = 0;
     int num_boundary_loops = 0;
-    int euler = 0;        // V - E + F
-    int genus = 0;        // (2 - euler - boundary loops) / 2; meaningful only if `manifold`
-    bool manifold = true; // no non-manifold edge/vertex and consistent orientation in it
+    int euler = 0;         // V - E + F
+    int genus = 0;         // (2 - euler - boundary loops) / 2; meaningful only if `manifold`
+    bool manifold = true;  // no non-manifold edge/vertex and consistent orientation in it
   };
 
   int num_vertices = 0;  // == mesh.V.size() (including unreferenced vertices)
@@ -38,9 +38,9 @@ struct MeshTopology {
   std::vector<std::array<int, 3>> face_edge;
   std::vector<std::array<int, 3>> face_adj;
 
-  // Vertex one-rings in CSR form, neighbours sorted by vertex id (not in angular order: the mesh may
-  // be non-manifold). Neighbours of v: ring_vertex[ring_begin[v] .. ring_begin[v+1]), and the edge
-  // to each of them in ring_edge at the same position.
+  // Vertex one-rings in CSR form, neighbours sorted by vertex id (not in angular order: the mesh
+  // may be non-manifold). Neighbours of v: ring_vertex[ring_begin[v] .. ring_begin[v+1]), and the
+  // edge to each of them in ring_edge at the same position.
   std::vector<int> ring_begin, ring_vertex, ring_edge;
   // Incident faces per vertex (CSR, ascending face id); degenerate faces excluded.
   std::vector<int> vf_begin, vf_face;

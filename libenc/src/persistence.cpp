@@ -26,7 +26,8 @@ std::vector<PersistencePair> run(const MeshTopology& topo, const std::vector<dou
     if (topo.degree(v) > 0 && v < static_cast<int>(g.size())) order.push_back(v);
   }
   // rank[v]: position in decreasing g (ties by id) -- a strict total order.
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return g[a] != g[b] ? g[a] > g[b] : a < b; });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return g[a] != g[b] ? g[a] > g[b] : a < b; });
   std::vector<int> rank(nv, -1);
   for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<int>(i);
   std::vector<int> parent(nv, -1), peak(nv, -1), pair_of(nv, -1);

@@ -11,9 +11,9 @@
 namespace giv::enc {
 
 struct PersistencePair {
-  int extremum = -1;  // the local maximum (minimum) vertex
-  int saddle = -1;    // vertex where its component merged into an older one (-1: never dies)
-  double value = 0;   // f(extremum)
+  int extremum = -1;       // the local maximum (minimum) vertex
+  int saddle = -1;         // vertex where its component merged into an older one (-1: never dies)
+  double value = 0;        // f(extremum)
   double persistence = 0;  // |f(extremum) - f(saddle)|, +infinity for the one per component
 };
 

@@ -92,8 +92,8 @@ TEST(CutGraph, TorusGivesTwoLoops) {
 
 TEST(CutGraph, OpenMeshHolesBecomeBoundaryPaths) {
   // Protruding sphere with two holes cut out of the torso (front and back).
-  const TriMesh m = testmesh::remove_faces(
-      testmesh::protruding_sphere(4, 0.1, 3), [](const Eigen::Vector3d& c) {
+  const TriMesh m =
+      testmesh::remove_faces(testmesh::protruding_sphere(4, 0.1, 3), [](const Eigen::Vector3d& c) {
         return std::abs(c.y()) > 0.85 && std::abs(c.x()) < 0.3 && std::abs(c.z()) < 0.3;
       });
   MeshTopology t;
@@ -115,8 +115,8 @@ TEST(CutGraph, OpenMeshHolesBecomeBoundaryPaths) {
   EXPECT_EQ(hole_paths, 2);
   EXPECT_EQ(count_kind(cg, 3), 2);
   // Temporal second frame on a re-meshed copy keeps the structure.
-  const TriMesh m2 = testmesh::remove_faces(
-      testmesh::protruding_sphere(4, 0.1, 4), [](const Eigen::Vector3d& c) {
+  const TriMesh m2 =
+      testmesh::remove_faces(testmesh::protruding_sphere(4, 0.1, 4), [](const Eigen::Vector3d& c) {
         return std::abs(c.y()) > 0.85 && std::abs(c.x()) < 0.3 && std::abs(c.z()) < 0.3;
       });
   CutGraph cg2;
@@ -177,11 +177,11 @@ TEST(CutGraph, TemporalModeKeepsStructureOverRemeshedFrames) {
   for (bool mixed : {false, true}) {
     const SequenceResult t = run_sequence(true, mixed);
     const SequenceResult g = run_sequence(false, mixed);
-    std::printf("%s: temporal key changes %d (node move mean %.2f max %.2f edges, %d temporal "
-                "frames) | baseline key changes %d (node move mean %.2f max %.2f)\n",
-                mixed ? "mixed levels 4/5" : "level 4", t.key_changes, t.mean_node_move,
-                t.max_node_move, t.temporal_frames, g.key_changes, g.mean_node_move,
-                g.max_node_move);
+    std::printf(
+        "%s: temporal key changes %d (node move mean %.2f max %.2f edges, %d temporal "
+        "frames) | baseline key changes %d (node move mean %.2f max %.2f)\n",
+        mixed ? "mixed levels 4/5" : "level 4", t.key_changes, t.mean_node_move, t.max_node_move,
+        t.temporal_frames, g.key_changes, g.mean_node_move, g.max_node_move);
     EXPECT_EQ(t.key_changes, 0);
     EXPECT_EQ(t.temporal_frames, 9);
     EXPECT_LT(t.max_node_move, 4.0);
@@ -257,11 +257,12 @@ TEST(CutGraph, Timing10k) {
   for (int f = 0; f < 3; ++f) {
     const TriMesh mf = testmesh::protruding_sphere(5, 0.3, 9 + f, 0.02 * f);
     ASSERT_TRUE(b.build(mf, &cg, &st).is_ok());
-    std::printf("V=%zu frame %d: total %.1f ms (mu %.1f [%d bases], features %.1f, match %.1f, "
-                "paths %.1f) temporal=%d\n",
-                mf.V.size(), f, 1e3 * st.seconds_total, 1e3 * st.seconds_mu, st.bases,
-                1e3 * st.seconds_features, 1e3 * st.seconds_match, 1e3 * st.seconds_paths,
-                st.temporal_used);
+    std::printf(
+        "V=%zu frame %d: total %.1f ms (mu %.1f [%d bases], features %.1f, match %.1f, "
+        "paths %.1f) temporal=%d\n",
+        mf.V.size(), f, 1e3 * st.seconds_total, 1e3 * st.seconds_mu, st.bases,
+        1e3 * st.seconds_features, 1e3 * st.seconds_match, 1e3 * st.seconds_paths,
+        st.temporal_used);
   }
   (void)m;
 }
@@ -366,12 +367,13 @@ SambaRun run_samba(const std::string& dir, bool temporal, int frames) {
 
 void print_run(const char* what, const SambaRun& r) {
   const double n = std::max(r.frames, 1);
-  std::printf("%s: %d frames, extremities %d..%d, key changes %d, temporal frames %d, node move "
-              "mean %.3f max %.3f m | per frame: total %.1f ms (mu %.1f, features %.1f, match "
-              "%.1f, paths %.1f)\n",
-              what, r.frames, r.min_ext, r.max_ext, r.key_changes, r.temporal_frames,
-              r.mean_node_move, r.max_node_move, 1e3 * r.t_total / n, 1e3 * r.t_mu / n,
-              1e3 * r.t_feat / n, 1e3 * r.t_match / n, 1e3 * r.t_paths / n);
+  std::printf(
+      "%s: %d frames, extremities %d..%d, key changes %d, temporal frames %d, node move "
+      "mean %.3f max %.3f m | per frame: total %.1f ms (mu %.1f, features %.1f, match "
+      "%.1f, paths %.1f)\n",
+      what, r.frames, r.min_ext, r.max_ext, r.key_changes, r.temporal_frames, r.mean_node_move,
+      r.max_node_move, 1e3 * r.t_total / n, 1e3 * r.t_mu / n, 1e3 * r.t_feat / n,
+      1e3 * r.t_match / n, 1e3 * r.t_paths / n);
 }
 
 TEST(CutGraph, SambaStructureIsStable) {

@@ -127,9 +127,9 @@ TEST(Hungarian, MatchesBruteForce) {
 
 TEST(Hungarian, DummiesLeaveExpensivePairsUnmatched) {
   // Row 1 is far from everything: it must stay unmatched; column 2 too.
-  const std::vector<double> c = {0.1, 5, 5,  //
-                                 5, 5, 5,    //
-                                 5, 0.2, 5};
+  const std::vector<double> c = {0.1, 5,   5,  //
+                                 5,   5,   5,  //
+                                 5,   0.2, 5};
   std::vector<int> r2c;
   const double total = match_with_dummies(c, 3, 3, 1.0, &r2c);
   EXPECT_EQ(r2c[0], 0);
@@ -153,11 +153,12 @@ TEST(GeodesicIntegral, ExtremitiesAreTheFiveTips) {
     for (const auto& pp : mx) {
       if (pp.persistence > 0.05) tips.push_back(pp.extremum);
     }
-    std::printf("noise %.1fh: %d local maxima, persistences %.3g %.3g %.3g %.3g %.3g | next %.3g; "
-                "%zu bases, %.1f ms\n",
-                noise, raw_maxima, mx[0].persistence, mx[1].persistence, mx[2].persistence,
-                mx[3].persistence, mx[4].persistence, mx.size() > 5 ? mx[5].persistence : 0.0,
-                p.mu.bases.size(), ms);
+    std::printf(
+        "noise %.1fh: %d local maxima, persistences %.3g %.3g %.3g %.3g %.3g | next %.3g; "
+        "%zu bases, %.1f ms\n",
+        noise, raw_maxima, mx[0].persistence, mx[1].persistence, mx[2].persistence,
+        mx[3].persistence, mx[4].persistence, mx.size() > 5 ? mx[5].persistence : 0.0,
+        p.mu.bases.size(), ms);
     ASSERT_EQ(tips.size(), 5u);
     std::vector<int> hit(5, 0);
     for (int v : tips) {
@@ -194,8 +195,7 @@ TEST(GeodesicIntegral, FewBasesKeepTheRanking) {
     for (int k = 0; k < 5; ++k) {
       worst = std::max(worst, (m.V[tips_by_count[c][k]] - m.V[tips_by_count[0][k]]).norm());
     }
-    std::printf("bases config %zu: max tip displacement vs 256 bases = %.2f edges\n", c,
-                worst / h);
+    std::printf("bases config %zu: max tip displacement vs 256 bases = %.2f edges\n", c, worst / h);
     EXPECT_LT(worst, 3 * h);
   }
 }

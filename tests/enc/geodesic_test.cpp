@@ -1,10 +1,11 @@
+#include "geodesic.hpp"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 
 #include "feature_test_meshes.hpp"
-#include "geodesic.hpp"
 #include "mesh_topology.hpp"
 
 namespace giv::enc {
@@ -23,7 +24,8 @@ Errors great_circle_errors(const TriMesh& m, int src, const std::vector<double>&
   int n = 0;
   for (size_t v = 0; v < m.V.size(); ++v) {
     const double g = std::acos(std::clamp(m.V[src].dot(m.V[v]), -1.0, 1.0));
-    if (g < 3 * h || g > M_PI - 3 * h) continue;  // near the source/antipode: relative error blows up
+    if (g < 3 * h || g > M_PI - 3 * h)
+      continue;  // near the source/antipode: relative error blows up
     const double rel = (d[v] - g) / g;
     e.mean_rel += rel;
     e.max_rel = std::max(e.max_rel, std::abs(rel));
@@ -55,10 +57,11 @@ TEST(Geodesic, HeatAndDijkstraVsGreatCircle) {
     const double t_solve = seconds_since(t0);
     const Errors ed = great_circle_errors(m, 0, dj.dist, heat.mean_edge());
     const Errors eh = great_circle_errors(m, 0, hd, heat.mean_edge());
-    std::printf("V=%zu dijkstra mean %+.2f%% max %.1f%% (%.2f ms) | heat mean %+.2f%% max %.1f%% "
-                "(factor %.1f ms, solve %.2f ms)\n",
-                m.V.size(), 100 * ed.mean_rel, 100 * ed.max_rel, 1e3 * t_dij, 100 * eh.mean_rel,
-                100 * eh.max_rel, 1e3 * t_fac, 1e3 * t_solve);
+    std::printf(
+        "V=%zu dijkstra mean %+.2f%% max %.1f%% (%.2f ms) | heat mean %+.2f%% max %.1f%% "
+        "(factor %.1f ms, solve %.2f ms)\n",
+        m.V.size(), 100 * ed.mean_rel, 100 * ed.max_rel, 1e3 * t_dij, 100 * eh.mean_rel,
+        100 * eh.max_rel, 1e3 * t_fac, 1e3 * t_solve);
     EXPECT_GT(ed.mean_rel, 0.03);  // Dijkstra is biased upward
     EXPECT_LT(std::abs(eh.mean_rel), 0.02);
     EXPECT_LT(eh.max_rel, 0.08);

@@ -50,10 +50,8 @@ TEST(MeshTopology, TorusGenus1) {
 
 TEST(MeshTopology, OpenMeshBoundaryLoops) {
   // Sphere with two polar caps removed: an annulus, genus 0 with 2 ordered boundary loops.
-  const TriMesh m =
-      testmesh::remove_faces(testmesh::icosphere(3), [](const Eigen::Vector3d& c) {
-        return std::abs(c.z()) > 0.8;
-      });
+  const TriMesh m = testmesh::remove_faces(
+      testmesh::icosphere(3), [](const Eigen::Vector3d& c) { return std::abs(c.z()) > 0.8; });
   MeshTopology t;
   ASSERT_TRUE(build_topology(m, &t).is_ok());
   ASSERT_EQ(t.boundary_loops.size(), 2u);
@@ -77,9 +75,9 @@ TEST(MeshTopology, OpenMeshBoundaryLoops) {
 TEST(MeshTopology, DefectsAreReported) {
   TriMesh m = testmesh::icosphere(1);
   const int n = static_cast<int>(m.V.size());
-  m.F.push_back(m.F[0]);                           // duplicate face -> edges with 3 faces
-  m.F.push_back({0, 0, 1});                        // degenerate (repeated index)
-  m.V.push_back(Eigen::Vector3d(5, 5, 5));         // isolated vertex
+  m.F.push_back(m.F[0]);                    // duplicate face -> edges with 3 faces
+  m.F.push_back({0, 0, 1});                 // degenerate (repeated index)
+  m.V.push_back(Eigen::Vector3d(5, 5, 5));  // isolated vertex
   // A second component touching the sphere at vertex 3 only (a "bow-tie" vertex).
   m.V.push_back(Eigen::Vector3d(3, 0, 0));
   m.V.push_back(Eigen::Vector3d(3, 1, 0));
