@@ -108,10 +108,14 @@ int main(int argc, char** argv) {
   long tier_arg = -1, from = 0, count = -1, chunk = 64 * 1024;
   for (int i = 3; i + 1 < argc; i += 2) {
     long v = strtol(argv[i + 1], NULL, 10);
-    if (!strcmp(argv[i], "--tier")) tier_arg = v;
-    else if (!strcmp(argv[i], "--from")) from = v;
-    else if (!strcmp(argv[i], "--count")) count = v;
-    else if (!strcmp(argv[i], "--chunk")) chunk = v;
+    if (!strcmp(argv[i], "--tier"))
+      tier_arg = v;
+    else if (!strcmp(argv[i], "--from"))
+      from = v;
+    else if (!strcmp(argv[i], "--count"))
+      count = v;
+    else if (!strcmp(argv[i], "--chunk"))
+      chunk = v;
     else {
       fprintf(stderr, "player: unknown option %s\n", argv[i]);
       return 2;
@@ -168,7 +172,7 @@ int main(int argc, char** argv) {
   }
   p.from = (uint32_t)from;
   p.count = count < 0 || from + count > (long)info.frame_count ? info.frame_count - p.from
-                                                                : (uint32_t)count;
+                                                               : (uint32_t)count;
 
   /* 3. Caller-owned buffers large enough for any frame of the tier. */
   if (giv_decoder_mesh_capacity(dec, tier, &p.max_v, &p.max_t) != GIV_OK) goto done;

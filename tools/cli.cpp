@@ -31,17 +31,25 @@ const char* const kExitHelp =
     "  6  codec: the H.264 encoder or decoder failed\n"
     "  7  internal error (a bug: please report it)\n";
 
-void fail(int exit_code, const std::string& message) { throw Failure{exit_code, message}; }
+void fail(int exit_code, const std::string& message) {
+  throw Failure{exit_code, message};
+}
 
 int exit_for(StatusCode code) {
   switch (code) {
-    case StatusCode::kOk: return kExitOk;
-    case StatusCode::kInvalidArgument: return kExitUsage;
-    case StatusCode::kIoError: return kExitIo;
+    case StatusCode::kOk:
+      return kExitOk;
+    case StatusCode::kInvalidArgument:
+      return kExitUsage;
+    case StatusCode::kIoError:
+      return kExitIo;
     case StatusCode::kBadMesh:
-    case StatusCode::kUnsupported: return kExitBadMesh;
-    case StatusCode::kCodecError: return kExitCodec;
-    case StatusCode::kInternal: return kExitInternal;
+    case StatusCode::kUnsupported:
+      return kExitBadMesh;
+    case StatusCode::kCodecError:
+      return kExitCodec;
+    case StatusCode::kInternal:
+      return kExitInternal;
   }
   return kExitInternal;
 }
@@ -157,8 +165,7 @@ std::vector<std::string> Args::list(const std::string& name) const {
 
 void Args::expect_positional(size_t lo, size_t hi, const char* what) const {
   if (positional_.size() < lo) usage_error(std::string("missing ") + what);
-  if (positional_.size() > hi)
-    usage_error("unexpected argument '" + positional_[hi] + "'");
+  if (positional_.size() > hi) usage_error("unexpected argument '" + positional_[hi] + "'");
 }
 
 // ---- Files --------------------------------------------------------------------------------------
@@ -191,7 +198,8 @@ bool natural_less(const std::string& a, const std::string& b) {
 
 bool is_mesh_path(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".stl";
 }
 
@@ -234,8 +242,8 @@ void make_directory(const std::string& path) {
   std::error_code ec;
   fs::create_directories(path, ec);
   if (ec || !fs::is_directory(path))
-    fail(kExitIo, "cannot create directory '" + path + "': " +
-                      (ec ? ec.message() : std::string("a file of that name exists")));
+    fail(kExitIo, "cannot create directory '" + path +
+                      "': " + (ec ? ec.message() : std::string("a file of that name exists")));
 }
 
 std::vector<uint8_t> read_file(const std::string& path) {
@@ -285,7 +293,9 @@ std::string json_string(const std::string& s) {
 // ---- Progress -----------------------------------------------------------------------------------
 
 Progress::Progress(std::string what, long total)
-    : what_(std::move(what)), total_(total), tty_(::isatty(STDERR_FILENO) == 1),
+    : what_(std::move(what)),
+      total_(total),
+      tty_(::isatty(STDERR_FILENO) == 1),
       start_(std::chrono::steady_clock::now()) {}
 
 double Progress::seconds() const {

@@ -42,8 +42,8 @@ int exit_for(StatusCode code);
 void check(const Status& status);
 
 struct OptionSpec {
-  const char* name;        // "--qp" (long) ; short aliases via `alias`
-  const char* value_name;  // nullptr: a flag without value
+  const char* name;             // "--qp" (long) ; short aliases via `alias`
+  const char* value_name;       // nullptr: a flag without value
   const char* alias = nullptr;  // "-o"
 };
 
@@ -71,7 +71,8 @@ class Args {
   std::vector<std::string> positional_;
 };
 
-long long parse_integer(const std::string& text, long long lo, long long hi, const std::string& what);
+long long parse_integer(const std::string& text, long long lo, long long hi,
+                        const std::string& what);
 
 // Expands INPUT arguments: a file is taken as is, a directory gives its mesh files, a pattern with
 // * ? [ gives its matches. Each directory/pattern is sorted in natural order (frame2 before

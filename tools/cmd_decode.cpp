@@ -26,9 +26,10 @@ const char kHelp[] =
 }  // namespace
 
 int cmd_decode(int argc, char** argv) {
-  Args args("decode",
-            {{"--output", "DIR", "-o"}, {"--tier", "N"}, {"--format", "ply|obj"}, {"--frames", "A:B"}},
-            kHelp, argc, argv);
+  Args args(
+      "decode",
+      {{"--output", "DIR", "-o"}, {"--tier", "N"}, {"--format", "ply|obj"}, {"--frames", "A:B"}},
+      kHelp, argc, argv);
   args.expect_positional(1, 1, "IN.giv");
   if (!args.has("--output")) args.usage_error("missing -o DIR");
   const std::string in = args.positional()[0], dir = args.str("--output");

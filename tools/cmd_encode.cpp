@@ -62,7 +62,8 @@ int cmd_encode(int argc, char** argv) {
              {"--preset", "NAME"}},
             kHelp, argc, argv);
   if (!args.has("--output")) args.usage_error("missing -o OUT.giv");
-  if (args.positional().empty()) args.usage_error("missing INPUT (mesh files, a directory or a glob)");
+  if (args.positional().empty())
+    args.usage_error("missing INPUT (mesh files, a directory or a glob)");
   const std::string out = args.str("--output");
 
   EncoderOptions o;
@@ -98,7 +99,7 @@ int cmd_encode(int argc, char** argv) {
   o.fps_den = 1;
   o.threads = int(args.integer("--threads", 1, 2, o.threads));
   o.preset = args.str("--preset", o.preset);
-  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
                                          "medium",    "slow",      "slower",   "veryslow"};
   bool known_preset = false;
   for (const char* p : kPresets) known_preset |= o.preset == p;
@@ -154,10 +155,12 @@ int cmd_encode(int argc, char** argv) {
   std::printf("encode: %d frames -> %s: %s (%llu bytes), %d segment(s), %d layout(s)\n", sum.frames,
               out.c_str(), human_bytes(bytes).c_str(), static_cast<unsigned long long>(bytes),
               sum.segments, sum.layouts);
+  // Bytes per tier as `giv info` counts them (H.264 bytes, without chunk framing).
+  const GivFile written = parse_giv(read_file(out));
   for (size_t t = 0; t < o.tiers.size(); ++t) {
-    const uint64_t tb = t < sum.tier_bytes.size() ? sum.tier_bytes[t] : 0;
-    std::printf("  tier %zu: %dx%d %d-bit: %llu bytes (%.0f B/frame)\n", t, o.tiers[t], o.tiers[t],
-                o.bit_depth, static_cast<unsigned long long>(tb),
+    const uint64_t tb = t < written.tier_bytes.size() ? written.tier_bytes[t] : 0;
+    std::printf("  tier %zu: %dx%d %d-bit: %llu bytes of H.264 (%.0f B/frame)\n", t, o.tiers[t],
+                o.tiers[t], o.bit_depth, static_cast<unsigned long long>(tb),
                 sum.frames ? double(tb) / sum.frames : 0.0);
   }
   std::printf("  %.1f s, %.2f frames/s\n", secs, secs > 0 ? sum.frames / secs : 0.0);

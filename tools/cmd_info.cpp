@@ -41,10 +41,11 @@ void print_json(const std::string& path, const GivFile& g) {
               static_cast<unsigned long long>(g.bytes - video));
   for (size_t s = 0; s < g.segments.size(); ++s) {
     const auto& h = g.segments[s].header;
-    std::printf("%s{\"index\": %u, \"first_frame\": %u, \"frames\": %u, \"layout\": %u, "
-                "\"offset\": %llu}",
-                s ? ", " : "", h.segment_index, h.first_frame, h.frame_count, h.layout_id,
-                static_cast<unsigned long long>(g.segments[s].offset));
+    std::printf(
+        "%s{\"index\": %u, \"first_frame\": %u, \"frames\": %u, \"layout\": %u, "
+        "\"offset\": %llu}",
+        s ? ", " : "", h.segment_index, h.first_frame, h.frame_count, h.layout_id,
+        static_cast<unsigned long long>(g.segments[s].offset));
   }
   std::printf("], \"layouts\": [");
   bool first = true;
@@ -85,12 +86,13 @@ void print_text(const std::string& path, const GivFile& g) {
               g.sequence.tiers.size());
   for (size_t t = 0; t < g.sequence.tiers.size(); ++t) {
     const auto& ti = g.sequence.tiers[t];
-    std::printf("  tier %zu: %ux%u, %u-bit, H.264 profile %u: %llu bytes (%.1f%% of the file, %.0f "
-                "B/frame)\n",
-                t, unsigned(ti.grid_size), unsigned(ti.grid_size), unsigned(ti.bit_depth),
-                unsigned(ti.profile_idc), static_cast<unsigned long long>(g.tier_bytes[t]),
-                g.bytes ? 100.0 * g.tier_chunk_bytes[t] / double(g.bytes) : 0.0,
-                frames ? g.tier_bytes[t] / double(frames) : 0.0);
+    std::printf(
+        "  tier %zu: %ux%u, %u-bit, H.264 profile %u: %llu bytes (%.1f%% of the file, %.0f "
+        "B/frame)\n",
+        t, unsigned(ti.grid_size), unsigned(ti.grid_size), unsigned(ti.bit_depth),
+        unsigned(ti.profile_idc), static_cast<unsigned long long>(g.tier_bytes[t]),
+        g.bytes ? 100.0 * g.tier_chunk_bytes[t] / double(g.bytes) : 0.0,
+        frames ? g.tier_bytes[t] / double(frames) : 0.0);
   }
   uint64_t video = 0;
   for (uint64_t b : g.tier_bytes) video += b;
@@ -98,10 +100,10 @@ void print_text(const std::string& path, const GivFile& g) {
               static_cast<unsigned long long>(g.bytes - video));
   std::printf("segments: %zu\n", g.segments.size());
   for (const auto& s : g.segments)
-    std::printf("  segment %u: frames %u..%u (%u), layout %u, at byte %llu\n", s.header.segment_index,
-                s.header.first_frame, s.header.first_frame + s.header.frame_count - 1,
-                s.header.frame_count, s.header.layout_id,
-                static_cast<unsigned long long>(s.offset));
+    std::printf("  segment %u: frames %u..%u (%u), layout %u, at byte %llu\n",
+                s.header.segment_index, s.header.first_frame,
+                s.header.first_frame + s.header.frame_count - 1, s.header.frame_count,
+                s.header.layout_id, static_cast<unsigned long long>(s.offset));
   std::printf("layouts: %zu\n", g.layouts.size());
   for (const auto& [id, ls] : g.layouts) {
     std::printf("  layout %u: genus %u, %u nodes, %zu paths, boundary segments per tier", id,
@@ -124,8 +126,9 @@ void print_text(const std::string& path, const GivFile& g) {
       ++total;
     }
   if (total > shown) std::printf(" ... (%d in all)", total);
-  std::printf("\nindex: %s\n", g.has_index ? ("yes, at byte " + std::to_string(g.index_offset)).c_str()
-                                           : "no (not seekable without a scan)");
+  std::printf("\nindex: %s\n", g.has_index
+                                   ? ("yes, at byte " + std::to_string(g.index_offset)).c_str()
+                                   : "no (not seekable without a scan)");
   if (g.ancillary_chunks) std::printf("ancillary chunks: %d\n", g.ancillary_chunks);
 }
 }  // namespace
@@ -144,8 +147,8 @@ int cmd_info(int argc, char** argv) {
   if (!g.ok()) {
     std::string all;
     for (const auto& p : g.problems) all += "\n  " + p;
-    fail(kExitBadStream, "'" + path + "' has " + std::to_string(g.problems.size()) +
-                             " problem(s):" + all);
+    fail(kExitBadStream,
+         "'" + path + "' has " + std::to_string(g.problems.size()) + " problem(s):" + all);
   }
   return kExitOk;
 }

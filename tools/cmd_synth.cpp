@@ -11,10 +11,12 @@ namespace giv::cli {
 
 namespace {
 const char kHelp[] =
-    "Usage: giv synth -o DIR [--frames N] [--seed S] [--genus G] [--resolution R] [--format ply|obj]\n"
+    "Usage: giv synth -o DIR [--frames N] [--seed S] [--genus G] [--resolution R] [--format "
+    "ply|obj]\n"
     "\n"
     "Writes the built-in synthetic 3D video: an animated performer (torso, head, arms, legs) made\n"
-    "of smooth implicit shapes, polygonized independently in every frame by marching tetrahedra on\n"
+    "of smooth implicit shapes, polygonized independently in every frame by marching tetrahedra "
+    "on\n"
     "a grid jittered per frame, so every frame has its own vertex count and connectivity, like a\n"
     "multi-view reconstruction. Every frame is closed, 2-manifold, one component, of genus G.\n"
     "Output: DIR/frame_00000.ply, frame_00001.ply, ... (binary PLY, metres, y up).\n"
@@ -22,8 +24,10 @@ const char kHelp[] =
     "Options:\n"
     "  -o, --output DIR     output directory (created if missing)\n"
     "  --frames N           number of frames, 1..100000 (default 60; the motion loops over them)\n"
-    "  --seed S             seed of the per-frame grid jitter and of the motion, 0..2^63 (default 1)\n"
-    "  --genus G            0 plain performer, 1 a ring held in the right hand, 2 one in each hand\n"
+    "  --seed S             seed of the per-frame grid jitter and of the motion, 0..2^63 (default "
+    "1)\n"
+    "  --genus G            0 plain performer, 1 a ring held in the right hand, 2 one in each "
+    "hand\n"
     "                       (default 0)\n"
     "  --resolution R       grid cells along the height, 48..1024 (default 56: about 7k vertices)\n"
     "  --format ply|obj     file format (default ply)\n"

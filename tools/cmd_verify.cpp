@@ -111,7 +111,8 @@ int cmd_verify(int argc, char** argv) {
     while (file.next(&mesh, &frame)) {
       if (frame >= uint32_t(frames) || seen[frame])
         fail(kExitCheckFailed, "'" + path + "' FAILED: tier " + std::to_string(t) +
-                                   " returned frame " + std::to_string(frame) + " twice or out of range");
+                                   " returned frame " + std::to_string(frame) +
+                                   " twice or out of range");
       seen[frame] = true;
       const fmt::FrameRecord& rec = g.frames[frame];
       auto it = g.layouts.find(rec.layout_id);
@@ -135,11 +136,12 @@ int cmd_verify(int argc, char** argv) {
       fail(kExitCheckFailed, "'" + path + "' FAILED: tier " + std::to_string(t) + " decoded " +
                                  std::to_string(decoded) + " of " + std::to_string(frames) +
                                  " frames");
-    std::printf("  tier %u (%ux%u, %u-bit): %d frames decoded, %ld..%ld vertices, %d watertight "
-                "as required, %d with open boundaries (not checked)\n",
-                t, unsigned(g.sequence.tiers[t].grid_size), unsigned(g.sequence.tiers[t].grid_size),
-                unsigned(g.sequence.tiers[t].bit_depth), decoded, vmin, vmax, closed_checked,
-                decoded - closed_checked);
+    std::printf(
+        "  tier %u (%ux%u, %u-bit): %d frames decoded, %ld..%ld vertices, %d watertight "
+        "as required, %d with open boundaries (not checked)\n",
+        t, unsigned(g.sequence.tiers[t].grid_size), unsigned(g.sequence.tiers[t].grid_size),
+        unsigned(g.sequence.tiers[t].bit_depth), decoded, vmin, vmax, closed_checked,
+        decoded - closed_checked);
   }
   std::printf("verify: OK\n");
   return kExitOk;

@@ -5,13 +5,16 @@ namespace giv::cli {
 int exit_for_dec(giv_status st) {
   switch (st) {
     case GIV_OK:
-    case GIV_END_OF_STREAM: return kExitOk;
+    case GIV_END_OF_STREAM:
+      return kExitOk;
     case GIV_ERR_NEED_MORE_DATA:
     case GIV_ERR_TRUNCATED:
     case GIV_ERR_CORRUPT:
     case GIV_ERR_UNSUPPORTED:
-    case GIV_ERR_LIMIT: return kExitBadStream;
-    default: return kExitInternal;
+    case GIV_ERR_LIMIT:
+      return kExitBadStream;
+    default:
+      return kExitInternal;
   }
 }
 
@@ -20,11 +23,13 @@ DecodedFile::DecodedFile(const std::string& path) : path_(path), data_(read_file
   if (st == GIV_ERR_NEED_MORE_DATA)
     fail(kExitBadStream, "'" + path + "' is truncated: it ends inside its headers");
   if (st != GIV_OK)
-    fail(exit_for_dec(st), "'" + path + "' is not a readable GIV file (" +
-                               giv_status_name(st) + ")");
+    fail(exit_for_dec(st),
+         "'" + path + "' is not a readable GIV file (" + giv_status_name(st) + ")");
 }
 
-DecodedFile::~DecodedFile() { giv_avc_file_close(&file_); }
+DecodedFile::~DecodedFile() {
+  giv_avc_file_close(&file_);
+}
 
 void DecodedFile::fail_status(giv_status st, const std::string& what) const {
   const char* why = file_ ? giv_avc_file_error(file_) : giv_avc_open_error();
@@ -47,7 +52,8 @@ bool DecodedFile::next(enc::TriMesh* mesh, uint32_t* frame) {
   mesh->V.resize(m.vertex_count);
   mesh->F.resize(m.triangle_count);
   for (uint32_t i = 0; i < m.vertex_count; ++i)
-    mesh->V[i] = Eigen::Vector3d(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+    mesh->V[i] =
+        Eigen::Vector3d(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
   for (uint32_t i = 0; i < m.triangle_count; ++i)
     mesh->F[i] = {int(m.indices[3 * i]), int(m.indices[3 * i + 1]), int(m.indices[3 * i + 2])};
   *frame = m.frame;

@@ -131,7 +131,9 @@ double SurfaceDistance::operator()(const Vec& p) const {
   return std::sqrt(best);
 }
 
-double MeshDistance::rms() const { return samples > 0 ? std::sqrt(sum_sq / samples) : 0.0; }
+double MeshDistance::rms() const {
+  return samples > 0 ? std::sqrt(sum_sq / samples) : 0.0;
+}
 
 MeshDistance symmetric_distance(const enc::TriMesh& a, const enc::TriMesh& b) {
   MeshDistance out;

@@ -11,11 +11,15 @@ namespace {
 
 constexpr size_t kMaxRaw = 64u << 20;  // bound on decompressed metadata a tool will hold
 
-uint16_t rd16(const uint8_t* p) { return uint16_t(p[0] | p[1] << 8); }
+uint16_t rd16(const uint8_t* p) {
+  return uint16_t(p[0] | p[1] << 8);
+}
 uint32_t rd32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
-uint64_t rd64(const uint8_t* p) { return uint64_t(rd32(p)) | uint64_t(rd32(p + 4)) << 32; }
+uint64_t rd64(const uint8_t* p) {
+  return uint64_t(rd32(p)) | uint64_t(rd32(p + 4)) << 32;
+}
 
 std::string at(uint32_t tag, uint64_t offset) {
   return tag_name(tag) + " chunk at byte " + std::to_string(offset);

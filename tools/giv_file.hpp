@@ -42,9 +42,9 @@ struct GivFile {
   std::map<uint32_t, GivLayoutSummary> layouts;
   std::vector<fmt::FrameRecord> frames;  // concatenated FREC records, in frame order
   std::vector<GivAccessUnit> units;
-  std::vector<uint64_t> tier_bytes;      // H.264 bytes per tier
+  std::vector<uint64_t> tier_bytes;        // H.264 bytes per tier
   std::vector<uint64_t> tier_chunk_bytes;  // VIDU chunk bytes per tier (with framing)
-  uint64_t metadata_bytes = 0;           // everything that is not a VIDU chunk
+  uint64_t metadata_bytes = 0;             // everything that is not a VIDU chunk
   int chunks = 0, crc_errors = 0, ancillary_chunks = 0;
   bool has_index = false;
   uint64_t index_offset = 0;

@@ -11,7 +11,8 @@
 namespace {
 
 const char kHelp[] =
-    "giv - Geometry-Image Video: 3D video (closed triangle meshes whose connectivity changes every\n"
+    "giv - Geometry-Image Video: 3D video (closed triangle meshes whose connectivity changes "
+    "every\n"
     "frame) coded as geometry images in H.264.\n"
     "\n"
     "Usage: giv <command> [options]   (giv <command> --help for its options)\n"
@@ -20,7 +21,8 @@ const char kHelp[] =
     "  encode   -o OUT.giv [options] INPUT...   encode mesh frames (files, a directory or a glob)\n"
     "  decode   IN.giv -o DIR [options]         write the frames of one tier as PLY or OBJ files\n"
     "  info     IN.giv [--json]                 sequence, tiers, segments, layouts, keyframes\n"
-    "  verify   IN.giv                          check CRCs, decode every tier, check watertightness\n"
+    "  verify   IN.giv                          check CRCs, decode every tier, check "
+    "watertightness\n"
     "  synth    -o DIR [options]                write the built-in synthetic 3D video\n"
     "  compare  A B [--json]                    distance between two meshes or two frame folders\n"
     "\n";
@@ -45,12 +47,18 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   int (*run)(int, char**) = nullptr;
-  if (cmd == "encode") run = cmd_encode;
-  else if (cmd == "decode") run = cmd_decode;
-  else if (cmd == "info") run = cmd_info;
-  else if (cmd == "verify") run = cmd_verify;
-  else if (cmd == "synth") run = cmd_synth;
-  else if (cmd == "compare") run = cmd_compare;
+  if (cmd == "encode")
+    run = cmd_encode;
+  else if (cmd == "decode")
+    run = cmd_decode;
+  else if (cmd == "info")
+    run = cmd_info;
+  else if (cmd == "verify")
+    run = cmd_verify;
+  else if (cmd == "synth")
+    run = cmd_synth;
+  else if (cmd == "compare")
+    run = cmd_compare;
   if (!run) {
     std::fprintf(stderr, "giv: unknown command '%s' (see 'giv --help')\n", cmd.c_str());
     return kExitUsage;

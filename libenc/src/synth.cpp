@@ -18,10 +18,10 @@ namespace {
 using Vec = Eigen::Vector3d;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kHeight = 1.85;   // grid cell size = kHeight / resolution
-constexpr double kBlend = 0.03;    // smooth-union radius of body joints
-constexpr double kRingR = 0.13;    // ring: radius of the tube's centre line
-constexpr double kRingTube = 0.04; // ring: tube radius
+constexpr double kHeight = 1.85;    // grid cell size = kHeight / resolution
+constexpr double kBlend = 0.03;     // smooth-union radius of body joints
+constexpr double kRingR = 0.13;     // ring: radius of the tube's centre line
+constexpr double kRingTube = 0.04;  // ring: tube radius
 
 uint64_t splitmix64(uint64_t* state) {
   uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
@@ -31,7 +31,9 @@ uint64_t splitmix64(uint64_t* state) {
 }
 
 // Uniform in [0, 1), identical on every platform (no std distributions).
-double uniform(uint64_t* state) { return double(splitmix64(state) >> 11) * (1.0 / 9007199254740992.0); }
+double uniform(uint64_t* state) {
+  return double(splitmix64(state) >> 11) * (1.0 / 9007199254740992.0);
+}
 
 // Polynomial smooth minimum (blends within distance k).
 double smin(double a, double b, double k) {
@@ -113,7 +115,7 @@ Pose make_pose(const SynthOptions& o, int frame) {
   const double style = 0.8 + 0.4 * uniform(&rng);  // amplitude of the moves
   const int n = std::max(o.frames, 1);
   const int cycles = std::max(1, int(std::lround(n / (1.2 * o.fps))));  // ~1.2 s per step cycle
-  const double u = double(frame) / n;                                    // loops at u = 1
+  const double u = double(frame) / n;                                   // loops at u = 1
   const double ph = phase0 + 2 * kPi * cycles * u;
   const double yaw = 0.45 * std::sin(turn0 + 2 * kPi * u);
 
@@ -134,7 +136,7 @@ Pose make_pose(const SynthOptions& o, int frame) {
   ells.push_back({up(0.40), Vec(0.19, 0.13, 0.11)});   // chest and shoulders
   caps.push_back({up(0.48), up(0.64), 0.055});         // neck
   ells.push_back({up(0.74, 0, 0.01 + 0.02 * std::sin(ph)), Vec(0.085, 0.11, 0.095)});  // head
-  ells.push_back({up(0.72, 0, 0.085), Vec(0.025, 0.03, 0.03)});                         // nose
+  ells.push_back({up(0.72, 0, 0.085), Vec(0.025, 0.03, 0.03)});                        // nose
 
   for (int side = -1; side <= 1; side += 2) {  // side -1: right, +1: left
     const int arm_index = side < 0 ? 0 : 1;
@@ -239,7 +241,8 @@ TriMesh polygonize(const Pose& pose, const Vec& origin, double h, int nx, int ny
         // Skip cubes entirely inside or outside (the common case).
         bool any_in = false, any_out = false;
         for (int c = 0; c < 8; ++c) {
-          const size_t id = base + (c & 1 ? step[0] : 0) + (c & 2 ? step[1] : 0) + (c & 4 ? step[2] : 0);
+          const size_t id =
+              base + (c & 1 ? step[0] : 0) + (c & 2 ? step[1] : 0) + (c & 4 ? step[2] : 0);
           (f[id] < 0 ? any_in : any_out) = true;
         }
         if (!any_in || !any_out) continue;
@@ -267,7 +270,8 @@ TriMesh polygonize(const Pose& pose, const Vec& origin, double h, int nx, int ny
             const int ac = vertex_on(a, c), ad = vertex_on(a, d), bd = vertex_on(b, d),
                       bc = vertex_on(b, c);
             // Quad ac-ad-bd-bc: split along its shorter diagonal.
-            if ((mesh.V[ac] - mesh.V[bd]).squaredNorm() <= (mesh.V[ad] - mesh.V[bc]).squaredNorm()) {
+            if ((mesh.V[ac] - mesh.V[bd]).squaredNorm() <=
+                (mesh.V[ad] - mesh.V[bc]).squaredNorm()) {
               emit(ac, ad, bd, outward);
               emit(ac, bd, bc, outward);
             } else {

@@ -11,11 +11,11 @@
 namespace giv::enc {
 
 struct SynthOptions {
-  int frames = 60;         // length of the video; the motion loops over it seamlessly
-  uint64_t seed = 1;       // drives the per-frame grid jitter and the motion phases
-  int genus = 0;           // 0: plain performer; 1: a ring held in the right hand; 2: one per hand
-  int resolution = 56;     // grid cells along the performer's height (48..1024)
-  double fps = 30.0;       // only used to time the motion
+  int frames = 60;      // length of the video; the motion loops over it seamlessly
+  uint64_t seed = 1;    // drives the per-frame grid jitter and the motion phases
+  int genus = 0;        // 0: plain performer; 1: a ring held in the right hand; 2: one per hand
+  int resolution = 56;  // grid cells along the performer's height (48..1024)
+  double fps = 30.0;    // only used to time the motion
 };
 
 // Checks the options; returns nullptr when valid, else a static text saying what is wrong.

@@ -13,7 +13,7 @@ cat encode.out encode.err
 # Summary on stdout (frames, bytes per tier, seconds, frames/s); plain progress lines on stderr
 # (not a terminal here: no carriage returns).
 grep -q "encode: $FRAMES frames" encode.out || { echo "FAIL: no frame count in the summary"; exit 1; }
-grep -qE "tier 0: 64x64 10-bit: [0-9]+ bytes" encode.out || { echo "FAIL: no tier bytes"; exit 1; }
+grep -qE "tier 0: 64x64 10-bit: [0-9]+ bytes of H.264" encode.out || { echo "FAIL: no tier bytes"; exit 1; }
 grep -qE "[0-9.]+ s, [0-9.]+ frames/s" encode.out || { echo "FAIL: no timing"; exit 1; }
 grep -qE "^encode $FRAMES/$FRAMES .*frames/s" encode.err || { echo "FAIL: no progress lines"; exit 1; }
 ! grep -q $'\r' encode.err || { echo "FAIL: progress redraws although stderr is not a terminal"; exit 1; }

@@ -1,5 +1,7 @@
 // The synthetic performer must look like a clean multi-view reconstruction: every frame closed,
 // 2-manifold, one component, of the requested genus, outward-oriented, with its own connectivity.
+#include "synth.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -10,8 +12,6 @@
 #include <utility>
 #include <vector>
 
-#include "synth.hpp"
-
 namespace giv::enc {
 namespace {
 
@@ -20,10 +20,10 @@ struct Topology {
   int nonmanifold_edges = 0;  // used by more than two faces
   int misoriented_edges = 0;  // two faces traverse the edge in the same direction
   int nonmanifold_vertices = 0;
-  int degenerate_faces = 0;   // repeated index or zero area
+  int degenerate_faces = 0;  // repeated index or zero area
   int components = 0;
   long euler = 0;
-  double volume = 0;          // signed; positive when faces are counter-clockwise seen from outside
+  double volume = 0;  // signed; positive when faces are counter-clockwise seen from outside
 };
 
 int find(std::vector<int>& parent, int x) {
@@ -171,7 +171,8 @@ TEST(Synth, MotionLoopsAndMoves) {
     return Eigen::Vector3d(hi - lo);
   };
   // Frame `frames` is the same pose as frame 0 (seamless loop); the middle differs visibly.
-  const TriMesh first = synth_frame(o, 0), wrapped = synth_frame(o, o.frames), mid = synth_frame(o, 10);
+  const TriMesh first = synth_frame(o, 0), wrapped = synth_frame(o, o.frames),
+                mid = synth_frame(o, 10);
   EXPECT_LT((extent(first) - extent(wrapped)).norm(), 0.03);
   EXPECT_GT((extent(first) - extent(mid)).norm() + (centroid(first) - centroid(mid)).norm(), 0.03);
 }
