@@ -14,7 +14,7 @@ if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux
 fi
 build=${GIV_FUZZ_BUILD_DIR:-build-fuzz}
 encoder=ON
-pkg-config --exists libavcodec libx264 2>/dev/null || encoder=OFF
+pkg-config --exists libavcodec x264 eigen3 2>/dev/null || encoder=OFF
 cmake -S . -B "$build" -DGIV_BUILD_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGIV_BUILD_ENCODER=$encoder -DGIV_BUILD_BENCH=OFF >/dev/null
 targets=(fuzz_zstd fuzz_metadata fuzz_reconstruct fuzz_container fuzz_decode)
@@ -25,7 +25,7 @@ for t in "${targets[@]}"; do
   log="$build/logs/ci_$t.log"
   mkdir -p "$build/logs"
   if GIV_FUZZ_NO_BUILD=1 fuzz/run.sh "$t" "$seconds" >"$log" 2>&1; then
-    echo "fuzz/ci.sh: $t OK: $(grep -E '^#[0-9]+ +DONE' "$log" | tail -1)"
+    echo "fuzz/ci.sh: $t OK: $(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1)"
   else
     echo "fuzz/ci.sh: $t FAILED (log: $log)"
     grep -E 'FUZZ_CHECK|ERROR|runtime error|SUMMARY' "$log" | head -5 || true

@@ -61,6 +61,9 @@ void differential(const uint8_t* src, size_t size, size_t max_output) {
   // RFC 8878 3.1.1.3.2.1: the reserved bits of Symbol_Compression_Modes must be zero; libzstd
   // 1.5.4 does not check them (later versions do).
   if (st == GIV_ERR_CORRUPT && msg == "reserved bits set in sequence modes") return;
+  // RFC 8878 3.1.1.2: Block_Size (an RLE block's decoded size too) is at most
+  // Block_Maximum_Size = min(Window_Size, 128 KiB); libzstd 1.5.4 accepts larger RLE blocks.
+  if (st == GIV_ERR_CORRUPT && msg == "block larger than the block maximum size") return;
   FUZZ_CHECK(false, "libzstd accepted (%zu bytes), libdec rejected with %s: %s", r,
              giv_status_name(st), msg.c_str());
 }
