@@ -42,9 +42,10 @@ def meshlab(a, b, samples, work, diag):
                        capture_output=True, text=True, timeout=600)
     txt = p.stdout + p.stderr
     vals = re.findall(r"LOG: \d+\s+min : ([\d.e+-]+)\s+max ([\d.e+-]+)\s+mean : ([\d.e+-]+)\s+RMS : ([\d.e+-]+)", txt)
-    if len(vals) < 2:
+    # Each filter logs its figures twice: absolute, then relative to the bbox diagonal.
+    if len(vals) < 4:
         return None
-    (_, mab, meab, rab), (_, mba, meba, rba) = [tuple(map(float, v)) for v in vals[:2]]
+    (_, mab, meab, rab), (_, mba, meba, rba) = [tuple(map(float, v)) for v in (vals[0], vals[2])]
     return {"hausdorff_ab": mab, "hausdorff_ba": mba, "mean_ab": meab, "mean_ba": meba,
             "rms_ab": rab, "rms_ba": rba}
 

@@ -75,12 +75,18 @@ def measure_run(ctx, seq, qp, temporal, name):
          "size_kb": enc["bytes"] / 1000.0 if enc.get("bytes") else None,
          "temporal_mse_8bit": enc.get("temporal_mse_8bit_mean"),
          "new_layouts": enc.get("new_layouts"),
+         "temporal_mse_8bit_frames": enc.get("temporal_mse_8bit"),
          "encode_fps_wall": enc.get("fps"),
          "encode_fps_cpu": (enc.get("frames_encoded") or 0) / cpu if cpu else None,
          "encode_peak_rss_mb": rss / 1024 if rss else None}
     if not r["ok"]:
         log("  %s: FAILED %s" % (name, r["error"]))
         return r
+    # Median too: the mean is dominated by the few frames where the layout changes (a new cut
+    # structure re-arranges the whole image).
+    fr = sorted(v for v in (r["temporal_mse_8bit_frames"] or []) if v is not None and v >= 0)
+    if fr:
+        r["temporal_mse_8bit_median"] = fr[len(fr) // 2]
     dec = os.path.join(ctx.work, name + "_dec")
     shutil.rmtree(dec, ignore_errors=True)
     so, se, rc, wall, cpu, rss = timed([ctx.giv, "decode", out, "-o", dec])
@@ -112,8 +118,10 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--data", default=os.environ.get("GIV_DATA", os.path.join(
         os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data")))
-    ap.add_argument("--qps", default="20,24,28")
+    ap.add_argument("--qps", default="20,24,28,32,36")
     ap.add_argument("--samples", type=int, default=30000)
+    ap.add_argument("--table-qp", type=int, default=0,
+                    help="qp of the tables (default: the lowest swept qp within 87 KB, else the largest)")
     ap.add_argument("--every", type=int, default=5, help="distortion on frames 0, K, 2K, ...")
     args = ap.parse_args()
 
@@ -136,6 +144,8 @@ def main():
     meeting = [r for r in ok if r["size_kb"] <= TARGET_KB]
     # Table qp: the lowest (best-quality) qp of the sweep within the size target, else the largest.
     qp_table = min(r["qp"] for r in meeting) if meeting else max(sweep)
+    if args.table_qp:
+        qp_table = args.table_qp
     log("[paper] table qp:", qp_table)
     for seq in ("samba", "samba-fixed1000", "samba-mixed"):
         for temporal in (True, False):
@@ -151,17 +161,23 @@ def main():
     checks = {}
     st = find("samba", "temporal")
     best = [r for r in meeting if (r.get("hausdorff_mean") or 1) <= TARGET_H]
+    first_within = min(meeting, key=lambda r: r["qp"]) if meeting else {}
     checks["size_and_hausdorff"] = {
         "target": "<= %g KB for 175 Samba frames at Hausdorff <= %g of the diagonal" % (TARGET_KB, TARGET_H),
         "qp": st.get("qp"), "size_kb": st.get("size_kb"), "hausdorff_mean": st.get("hausdorff_mean"),
         "hausdorff_max": st.get("hausdorff_max"),
-        "met_by_qps": [r["qp"] for r in best], "pass": bool(best)}
+        "met_by_qps": [r["qp"] for r in best], "pass": bool(best),
+        "lowest_qp_within_size": first_within.get("qp"),
+        "lowest_qp_within_size_kb": first_within.get("size_kb"),
+        "lowest_qp_within_size_hausdorff": first_within.get("hausdorff_mean")}
     tm = {}
     for seq in ("samba", "samba-fixed1000", "samba-mixed"):
         t, bl = find(seq, "temporal"), find(seq, "baseline")
         if t.get("temporal_mse_8bit") and bl.get("temporal_mse_8bit"):
             tm[seq] = {"temporal": t["temporal_mse_8bit"], "baseline": bl["temporal_mse_8bit"],
                        "ratio": t["temporal_mse_8bit"] / bl["temporal_mse_8bit"],
+                       "temporal_median": t.get("temporal_mse_8bit_median"),
+                       "baseline_median": bl.get("temporal_mse_8bit_median"),
                        "pass": t["temporal_mse_8bit"] <= bl["temporal_mse_8bit"] / 10}
     checks["temporal_mse_tenth_of_baseline"] = tm
     fx, mx = find("samba-fixed1000", "temporal"), find("samba-mixed", "temporal")

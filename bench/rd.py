@@ -273,9 +273,11 @@ def analyse(ctx, rows):
     out = []
     for seq in sorted({r["sequence"] for r in rows}):
         dr = [r for r in rows if r["sequence"] == seq and r["codec"] == "Draco" and r["rms"]]
-        for t in GIV_TIERS:
-            gr = [r for r in rows if r["sequence"] == seq and r["codec"] == "GIV-%d" % t and r["rms"]]
-            res = {"sequence": seq, "giv": "GIV-%d" % t, "bd_rate_d1_psnr": None,
+        for name in ["GIV-%d%s" % (t, sfx) for sfx in ("", "-largest-component") for t in GIV_TIERS]:
+            gr = [r for r in rows if r["sequence"] == seq and r["codec"] == name and r["rms"]]
+            if name.endswith("-largest-component") and not gr:
+                continue
+            res = {"sequence": seq, "giv": name, "bd_rate_d1_psnr": None,
                    "bd_rate_rms_psnr": None, "size_ratio_equal_rms": None, "ratio_points": 0}
             if gr and dr:
                 res["bd_rate_d1_psnr"] = bd_rate(
@@ -310,6 +312,8 @@ def plot(ctx, rows, seqs):
     pdir = os.path.join(ctx.out, "plots")
     os.makedirs(pdir, exist_ok=True)
     styles = {"GIV-256": ("tab:red", "o"), "GIV-128": ("tab:orange", "s"),
+              "GIV-256-largest-component": ("tab:purple", "o"),
+              "GIV-128-largest-component": ("tab:pink", "s"),
               "Draco": ("tab:blue", "^"), "OpenCTM-MG2": ("tab:green", "v"),
               "PLY+zstd": ("tab:gray", None)}
     names = [s for s, _ in seqs]
@@ -362,8 +366,16 @@ def main():
                     help="sequences encoded with --largest-component (others fail honestly)")
     ap.add_argument("--retry-largest-component", action="store_true",
                     help="when GIV fails on a sequence, also report a --largest-component run")
+    ap.add_argument("--analyse-only", action="store_true",
+                    help="recompute analysis, CSVs and plots from OUT/rd.json")
     args = ap.parse_args()
     ctx = Ctx(args)
+    if args.analyse_only:
+        with open(os.path.join(ctx.out, "rd.json")) as fh:
+            old = json.load(fh)
+        write_outputs(ctx, old["rows"], old["speed"], [tuple(s) for s in old["sequences"]],
+                      old["frames"], old["samples"])
+        return
     os.makedirs(ctx.work, exist_ok=True)
     seqs = sequences(args.data, args.frames, args.sequences)
     rows, speeds, draco_speed = [], [], {}
@@ -409,6 +421,12 @@ def main():
         if sr["giv_cli_wall_s_per_frame"] and sr["draco_cli_wall_s_per_frame"]:
             sr["ratio_cli_wall"] = sr["draco_cli_wall_s_per_frame"] / sr["giv_cli_wall_s_per_frame"]
         speed_rows.append(sr)
+    write_outputs(ctx, rows, speed_rows, [(s, len(fl)) for s, fl in seqs], args.frames,
+                  args.samples)
+    log("wrote", ctx.out)
+
+
+def write_outputs(ctx, rows, speed_rows, seqs, frames, samples):
     analysis = analyse(ctx, rows)
     keys = ["sequence", "codec", "point", "frames", "bytes_total", "bytes_per_frame", "kbps_30fps",
             "hausdorff", "mean", "rms", "d1_psnr", "decode_wall_s_per_frame",
@@ -425,12 +443,10 @@ def main():
                 w.writeheader()
                 w.writerows(data)
     with open(os.path.join(ctx.out, "rd.json"), "w") as f:
-        json.dump({"frames": args.frames, "samples": args.samples, "rows": rows,
-                   "speed": speed_rows, "analysis": analysis,
-                   "sequences": [(s, len(fl)) for s, fl in seqs]}, f, indent=1,
+        json.dump({"frames": frames, "samples": samples, "rows": rows,
+                   "speed": speed_rows, "analysis": analysis, "sequences": seqs}, f, indent=1,
                   default=lambda o: None)
     plot(ctx, rows, seqs)
-    log("wrote", ctx.out)
 
 
 if __name__ == "__main__":

@@ -35,13 +35,13 @@ def paper_section(p, out):
         return
     P = p["paper"]
     q = p["qp_table"]
-    out.append("Full sequences (175 frames), one 128x128 tier, 10-bit, qp %d (chosen by the sweep "
-               "as the lowest qp within 87 KB on Samba). Hausdorff: symmetric, relative to the "
+    out.append("Full sequences (175 frames), one 128x128 tier, 10-bit, qp %d for the table "
+               "(the sweep below gives every qp on Samba). Hausdorff: symmetric, relative to the "
                "original's bbox diagonal, mean over frames (max in brackets), giv-metrics with %d "
                "samples per surface. Temporal MSE: mean over frames of the MSE between consecutive "
                "tier-0 geometry images, per coordinate, in 8-bit pixel units (step = bbox side / "
                "255; FrameStats.temporal_mse_8bit).\n" % (q, p["samples"]))
-    out.append("| sequence | mode | size KB | paper KB | Hausdorff / diag | paper | temporal MSE (8-bit) | paper | layouts | encode fps (wall / per CPU-s) | peak RSS enc / dec MB |")
+    out.append("| sequence | mode | size KB | paper KB (Samba) | Hausdorff / diag | paper (Samba) | temporal MSE (8-bit), mean (median) | paper | layouts | encode fps (wall / per CPU-s) | peak RSS enc / dec MB |")
     out.append("|---|---|---|---|---|---|---|---|---|---|---|")
     paper_mse = {("samba-fixed1000", "temporal"): P["temporal_mse_fixed"],
                  ("samba-mixed", "temporal"): P["temporal_mse_mixed"],
@@ -55,10 +55,10 @@ def paper_section(p, out):
         if not r["ok"]:
             out.append("| %s | %s | FAILED: %s | | | | | | | | |" % (r["sequence"], r["mode"], r["error"][:120]))
             continue
-        out.append("| %s | %s | %s | %s | %s (%s) | %s | %s | %s | %s | %s / %s | %s / %s |" % (
+        out.append("| %s | %s | %s | %s | %s (%s) | %s | %s (%s) | %s | %s | %s / %s | %s / %s |" % (
             r["sequence"], r["mode"], f(r["size_kb"], "%.1f"), f(pk, "%.1f"),
             f(r.get("hausdorff_mean"), "%.4f"), f(r.get("hausdorff_max"), "%.4f"), f(ph, "%.4f"),
-            f(r["temporal_mse_8bit"], "%.4g"), f(paper_mse.get(key), "%d"), r.get("new_layouts"),
+            f(r["temporal_mse_8bit"], "%.4g"), f(r.get("temporal_mse_8bit_median"), "%.3g"), f(paper_mse.get(key), "%d"), r.get("new_layouts"),
             f(r["encode_fps_wall"], "%.2f"), f(r["encode_fps_cpu"], "%.2f"),
             f(r.get("encode_peak_rss_mb"), "%.0f"), f(r.get("decode_peak_rss_mb"), "%.0f")))
     out.append("\nThe paper's temporal MSE values (2886 / 3282 / 35302) are in an unstated unit "
@@ -77,13 +77,19 @@ def paper_section(p, out):
     c = p["checks"]
     out.append("\n**Targets (issue 3)**\n")
     s = c["size_and_hausdorff"]
+    if s.get("lowest_qp_within_size"):
+        out.append("- Lowest swept qp within %g KB: qp %s, %s KB, Hausdorff %s" % (
+            87, s["lowest_qp_within_size"], f(s["lowest_qp_within_size_kb"], "%.1f"),
+            f(s["lowest_qp_within_size_hausdorff"], "%.4f")))
     out.append("- Size and error: %s → qp %s gives %s KB at Hausdorff %s (mean; max %s); qps meeting "
                "both: %s → **%s**" % (s["target"], s["qp"], f(s["size_kb"], "%.1f"),
                                       f(s["hausdorff_mean"], "%.4f"), f(s["hausdorff_max"], "%.4f"),
                                       s["met_by_qps"] or "none", "PASS" if s["pass"] else "FAIL"))
     for seq, t in c["temporal_mse_tenth_of_baseline"].items():
-        out.append("- Temporal MSE ≤ 1/10 of baseline, %s: %.4g vs %.4g (ratio %.3f) → **%s**" % (
-            seq, t["temporal"], t["baseline"], t["ratio"], "PASS" if t["pass"] else "FAIL"))
+        out.append("- Temporal MSE ≤ 1/10 of baseline, %s: mean %.4g vs %.4g (ratio %.3f) → **%s**; "
+                   "medians %s vs %s" % (
+            seq, t["temporal"], t["baseline"], t["ratio"], "PASS" if t["pass"] else "FAIL",
+            f(t.get("temporal_median"), "%.3g"), f(t.get("baseline_median"), "%.3g")))
     if "mixed_vs_fixed" in c:
         m = c["mixed_vs_fixed"]
         out.append("- Mixed ≤ 1.2 × fixed: %.4g vs %.4g (ratio %.3f) → **%s**" % (
@@ -120,9 +126,13 @@ def rd_section(rd, out):
     ratios = {"GIV-256": [], "GIV-128": []}
     for seq, n in rd["sequences"]:
         a2, a1 = an.get((seq, "GIV-256"), {}), an.get((seq, "GIV-128"), {})
-        errs = sorted({r["error"] for r in rows if r["sequence"] == seq and r["codec"].startswith("GIV") and r["error"]})
-        note = "; ".join(e[:160] for e in errs)
+        errs = sorted({r["error"].split(": ", 1)[-1].split("ply): ")[-1].split("ply: ")[-1] for r in rows if r["sequence"] == seq and r["codec"].startswith("GIV") and r["error"]})
+        note = "; ".join(e[:110] for e in errs)
         notes = [a.get("note") for a in (a2, a1) if a.get("note")]
+        for k in ("GIV-256-largest-component", "GIV-128-largest-component"):
+            lc = an.get((seq, k))
+            if lc:
+                notes.append("%s: %s" % (k, lc.get("note") or "size ratio %s" % f(lc.get("size_ratio_equal_rms"), "%.2f")))
         if notes:
             note = (note + "; " if note else "") + "; ".join(notes)
         out.append("| %s | %d | %s | %s | %s | %s | %s | %s |" % (

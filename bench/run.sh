@@ -2,8 +2,8 @@
 # The whole GIV benchmark in one command; writes the report into a folder.
 #   bench/run.sh [OUT_DIR]        (default: bench-report-YYYYmmdd-HHMM in the current directory)
 # Environment: GIV_DATA (default ../shared/data relative to the repo), BUILD (default build-bench),
-#   RD_FRAMES (frames per sequence in the RD sweep, default 20), RD_SAMPLES (surface samples per
-#   mesh, default 50000), STAGES (default "build test paper rd gbench meshlab report").
+#   RD_FRAMES (frames per sequence in the RD sweep, default 10), RD_SAMPLES (surface samples per
+#   mesh, default 30000), STAGES (default "build test paper rd gbench meshlab report").
 # Needs: cmake, a C++17 compiler, Google Benchmark, GoogleTest, draco_encoder/draco_decoder,
 #   ctmconv, zstd, meshlabserver + xvfb-run, /usr/bin/time, /usr/bin/python3 with matplotlib.
 # Heavy steps run one at a time under nice; speeds are compared as ratios measured in this run.
@@ -15,8 +15,8 @@ OUT=$(cd "$OUT" && pwd)
 BUILD=${BUILD:-$REPO/build-bench}
 export GIV_DATA=${GIV_DATA:-$REPO/../shared/data}
 GIV_DATA=$(cd "$GIV_DATA" && pwd)
-RD_FRAMES=${RD_FRAMES:-20}
-RD_SAMPLES=${RD_SAMPLES:-50000}
+RD_FRAMES=${RD_FRAMES:-10}
+RD_SAMPLES=${RD_SAMPLES:-30000}
 STAGES=${STAGES:-build test paper rd gbench meshlab report}
 PY=/usr/bin/python3
 has() { case " $STAGES " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
