@@ -13,7 +13,7 @@ if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux
   exit 0
 fi
 build=${GIV_FUZZ_BUILD_DIR:-build-fuzz}
-encoder=ON
+encoder=${GIV_FUZZ_ENCODER:-ON}
 pkg-config --exists libavcodec x264 eigen3 2>/dev/null || encoder=OFF
 cmake -S . -B "$build" -DGIV_BUILD_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGIV_BUILD_ENCODER=$encoder -DGIV_BUILD_BENCH=OFF >/dev/null
