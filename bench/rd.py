@@ -342,8 +342,11 @@ def plot(ctx, rows, seqs):
             ax.tick_params(labelsize=7)
         for ax in list(axes.flat)[len(names):]:
             ax.axis("off")
-        h, lab = axes.flat[0].get_legend_handles_labels()
-        fig.legend(h, lab, loc="lower right", fontsize=9)
+        seen = {}
+        for ax in axes.flat:
+            for hh, ll in zip(*ax.get_legend_handles_labels()):
+                seen.setdefault(ll, hh)
+        fig.legend(list(seen.values()), list(seen.keys()), loc="lower right", fontsize=9)
         fig.supxlabel(label)
         fig.supylabel("kbit/s at 30 frames/s (log)")
         fig.tight_layout()

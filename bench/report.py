@@ -86,14 +86,21 @@ def paper_section(p, out):
                                       f(s["hausdorff_mean"], "%.4f"), f(s["hausdorff_max"], "%.4f"),
                                       s["met_by_qps"] or "none", "PASS" if s["pass"] else "FAIL"))
     for seq, t in c["temporal_mse_tenth_of_baseline"].items():
-        out.append("- Temporal MSE ≤ 1/10 of baseline, %s: mean %.4g vs %.4g (ratio %.3f) → **%s**; "
-                   "medians %s vs %s" % (
-            seq, t["temporal"], t["baseline"], t["ratio"], "PASS" if t["pass"] else "FAIL",
-            f(t.get("temporal_median"), "%.3g"), f(t.get("baseline_median"), "%.3g")))
+        tm_, bm_ = t.get("temporal_median"), t.get("baseline_median")
+        med = ""
+        if tm_ is not None and bm_:
+            med = "; by medians %.3g vs %.3g (ratio %.3f) → %s" % (
+                tm_, bm_, tm_ / bm_, "PASS" if tm_ <= bm_ / 10 else "FAIL")
+        out.append("- Temporal MSE ≤ 1/10 of baseline, %s: mean %.4g vs %.4g (ratio %.3f) → **%s**%s" % (
+            seq, t["temporal"], t["baseline"], t["ratio"], "PASS" if t["pass"] else "FAIL", med))
     if "mixed_vs_fixed" in c:
         m = c["mixed_vs_fixed"]
-        out.append("- Mixed ≤ 1.2 × fixed: %.4g vs %.4g (ratio %.3f) → **%s**" % (
-            m["mixed"], m["fixed"], m["ratio"], "PASS" if m["pass"] else "FAIL"))
+        tmed = c["temporal_mse_tenth_of_baseline"]
+        fm = tmed.get("samba-fixed1000", {}).get("temporal_median")
+        mm = tmed.get("samba-mixed", {}).get("temporal_median")
+        extra = "; by medians %.3g vs %.3g (ratio %.2f)" % (mm, fm, mm / fm) if fm and mm else ""
+        out.append("- Mixed ≤ 1.2 × fixed: %.4g vs %.4g (ratio %.3f) → **%s**%s" % (
+            m["mixed"], m["fixed"], m["ratio"], "PASS" if m["pass"] else "FAIL", extra))
     e = c["encode_fps"]
     out.append("- Encoding %s: %s frames/s wall clock on the shared machine, %s frames per CPU "
                "second (user+sys of both encoder threads) → wall **%s**, per-CPU-second **%s**" % (
@@ -198,7 +205,8 @@ def gbench_section(outdir, out):
             if b.get("aggregate_name") not in (None, "median"):
                 continue
             extra = []
-            for k in ("items_per_second", "bytes_per_second", "frames_per_s", "bytes_per_frame"):
+            for k in ("items_per_second", "bytes_per_second", "frames_per_s", "frames/s", "vertices/s",
+                      "bytes_per_frame", "segments", "access_units"):
                 if k in b:
                     v = b[k]
                     extra.append("%s %s" % (k.replace("_per_second", "/s"), f(v, "%.4g")))
