@@ -151,7 +151,8 @@ std::vector<PlanarImage> planes(int n) {
     for (int c = 0; c < 3; ++c) p.plane[c].resize(size_t(n) * n);
     for (size_t s = 0; s < size_t(n) * n; ++s)
       for (int c = 0; c < 3; ++c)
-        p.plane[c][s] = uint16_t(std::clamp((g.xyz[s * 3 + c] - lo[c]) / ext * 1023.0f + 0.5f, 0.0f, 1023.0f));
+        p.plane[c][s] =
+            uint16_t(std::clamp((g.xyz[s * 3 + c] - lo[c]) / ext * 1023.0f + 0.5f, 0.0f, 1023.0f));
     out.push_back(std::move(p));
   }
   return out;

@@ -135,9 +135,12 @@ int cmd_encode(int argc, char** argv) {
     layouts += s.new_layout;
   }
   std::string esc;
-  for (char c : error) esc += (c == '"' || c == '\\') ? std::string("\\") + c : (c == '\n' ? std::string(" ") : std::string(1, c));
+  for (char c : error)
+    esc += (c == '"' || c == '\\') ? std::string("\\") + c
+                                   : (c == '\n' ? std::string(" ") : std::string(1, c));
   std::printf(
-      "{\"ok\": %s, \"error\": \"%s\", \"frames_in\": %zu, \"frames_encoded\": %zu, \"bytes\": %llu, "
+      "{\"ok\": %s, \"error\": \"%s\", \"frames_in\": %zu, \"frames_encoded\": %zu, \"bytes\": "
+      "%llu, "
       "\"seconds\": %.4f, \"read_seconds\": %.4f, \"fps\": %.4f, \"temporal_mse_8bit_mean\": %.6g, "
       "\"new_layouts\": %d, \"temporal_mse_8bit\": [",
       error.empty() ? "true" : "false", esc.c_str(), files.size(), stats.size(),
@@ -177,8 +180,9 @@ int cmd_decode(int argc, char** argv) {
     }
     best = std::min(best, now() - t0);
   }
-  std::printf("{\"ok\": true, \"frames\": %u, \"vertices\": %llu, \"seconds\": %.6f, \"fps\": %.4f}\n",
-              frames, static_cast<unsigned long long>(vertices), best, frames / best);
+  std::printf(
+      "{\"ok\": true, \"frames\": %u, \"vertices\": %llu, \"seconds\": %.6f, \"fps\": %.4f}\n",
+      frames, static_cast<unsigned long long>(vertices), best, frames / best);
   return 0;
 }
 
@@ -188,6 +192,7 @@ int main(int argc, char** argv) {
   const std::string cmd = argc > 1 ? argv[1] : "";
   if (cmd == "encode") return cmd_encode(argc, argv);
   if (cmd == "decode") return cmd_decode(argc, argv);
-  std::fprintf(stderr, "usage: giv-bench encode DIR OUT.giv [...] | giv-bench decode FILE.giv [...]\n");
+  std::fprintf(stderr,
+               "usage: giv-bench encode DIR OUT.giv [...] | giv-bench decode FILE.giv [...]\n");
   return 2;
 }

@@ -29,7 +29,8 @@ bool natural_less(const std::string& a, const std::string& b) {
       size_t i2 = i, j2 = j;
       while (i2 < a.size() && isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
       while (j2 < b.size() && isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
-      const unsigned long long x = std::stoull(a.substr(i, i2 - i)), y = std::stoull(b.substr(j, j2 - j));
+      const unsigned long long x = std::stoull(a.substr(i, i2 - i)),
+                               y = std::stoull(b.substr(j, j2 - j));
       if (x != y) return x < y;
       i = i2, j = j2;
     } else {
@@ -45,7 +46,8 @@ std::vector<std::string> list_meshes(const std::string& path) {
   if (!fs::is_directory(path)) return {path};
   for (const auto& e : fs::directory_iterator(path)) {
     const std::string ext = e.path().extension().string();
-    if (ext == ".ply" || ext == ".obj" || ext == ".PLY" || ext == ".OBJ") out.push_back(e.path().string());
+    if (ext == ".ply" || ext == ".obj" || ext == ".PLY" || ext == ".OBJ")
+      out.push_back(e.path().string());
   }
   std::sort(out.begin(), out.end(), natural_less);
   return out;
@@ -66,7 +68,8 @@ bool parse_curve(const std::string& s, std::vector<std::pair<double, double>>* o
     const std::string item = s.substr(pos, comma - pos);
     const size_t colon = item.find(':');
     if (colon == std::string::npos) return false;
-    out->push_back({std::atof(item.substr(0, colon).c_str()), std::atof(item.substr(colon + 1).c_str())});
+    out->push_back(
+        {std::atof(item.substr(0, colon).c_str()), std::atof(item.substr(colon + 1).c_str())});
     pos = comma + 1;
   }
   return !out->empty();
@@ -125,7 +128,8 @@ int main(int argc, char** argv) {
     ra.swap(a2), rb.swap(b2);
   }
   double sh = 0, smean = 0, srms2 = 0, sms = 0, maxh = 0;
-  std::printf("{\"samples_per_surface\": %lld, \"frames\": [\n", static_cast<long long>(opt.samples));
+  std::printf("{\"samples_per_surface\": %lld, \"frames\": [\n",
+              static_cast<long long>(opt.samples));
   for (size_t i = 0; i < ra.size(); ++i) {
     Mesh a, b;
     std::string err;
@@ -135,7 +139,8 @@ int main(int argc, char** argv) {
     }
     const Report r = compare(a, b, opt);
     std::printf(
-        "  {\"ref\": \"%s\", \"dec\": \"%s\", \"diag\": %s, \"hausdorff\": %s, \"hausdorff_ab\": %s, "
+        "  {\"ref\": \"%s\", \"dec\": \"%s\", \"diag\": %s, \"hausdorff\": %s, \"hausdorff_ab\": "
+        "%s, "
         "\"hausdorff_ba\": %s, \"mean\": %s, \"rms\": %s, \"rms_ab\": %s, \"rms_ba\": %s, "
         "\"d1_mse\": %s, \"d1_psnr\": %s, \"peak\": %s}%s\n",
         ra[i].c_str(), rb[i].c_str(), num(r.diag).c_str(), num(r.hausdorff).c_str(),

@@ -10,14 +10,24 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3 mul(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3 add(const Vec3& a, const Vec3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Vec3 mul(const Vec3& a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double norm2(const Vec3& a) { return dot(a, a); }
+double norm2(const Vec3& a) {
+  return dot(a, a);
+}
 
 // Ericson, Real-Time Collision Detection §5.1.5: closest point by Voronoi regions. Works for
 // degenerate triangles as well (the region tests fall through to edges/vertices).
@@ -78,7 +88,9 @@ uint64_t splitmix64(uint64_t* state) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
   return z ^ (z >> 31);
 }
-double uniform01(uint64_t* state) { return (splitmix64(state) >> 11) * 0x1.0p-53; }
+double uniform01(uint64_t* state) {
+  return (splitmix64(state) >> 11) * 0x1.0p-53;
+}
 
 double triangle_area(const Mesh& m, const std::array<int, 3>& f) {
   const Vec3 &a = m.V[f[0]], &b = m.V[f[1]], &c = m.V[f[2]];

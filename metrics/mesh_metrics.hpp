@@ -70,18 +70,18 @@ struct OneSided {
   int64_t samples = 0;
 };
 // Distances from area samples of a (and, for the maximum only, a's vertices) to the surface of b.
-OneSided one_sided(const std::vector<Vec3>& area_samples_of_a, const std::vector<Vec3>& vertices_of_a,
-                   const TriangleBvh& b);
+OneSided one_sided(const std::vector<Vec3>& area_samples_of_a,
+                   const std::vector<Vec3>& vertices_of_a, const TriangleBvh& b);
 
 struct Report {
-  double diag = 0;                       // reference (a) bounding-box diagonal
-  double hausdorff = 0;                  // symmetric, relative to diag
-  double mean = 0, rms = 0;              // symmetric = max of the two directions, relative to diag
+  double diag = 0;           // reference (a) bounding-box diagonal
+  double hausdorff = 0;      // symmetric, relative to diag
+  double mean = 0, rms = 0;  // symmetric = max of the two directions, relative to diag
   double hausdorff_ab = 0, hausdorff_ba = 0;  // one-sided, relative
   double mean_ab = 0, mean_ba = 0, rms_ab = 0, rms_ba = 0;
-  double d1_mse = 0;                     // max(mse_ab, mse_ba), absolute units^2
-  double d1_psnr = 0;                    // 10 log10(3 p^2 / d1_mse), dB
-  double peak = 0;                       // p used for the PSNR
+  double d1_mse = 0;   // max(mse_ab, mse_ba), absolute units^2
+  double d1_psnr = 0;  // 10 log10(3 p^2 / d1_mse), dB
+  double peak = 0;     // p used for the PSNR
   int64_t samples_a = 0, samples_b = 0;
 };
 

@@ -27,11 +27,20 @@ Type parse_type(const std::string& s) {
 
 int type_size(Type t) {
   switch (t) {
-    case Type::kI8: case Type::kU8: return 1;
-    case Type::kI16: case Type::kU16: return 2;
-    case Type::kI32: case Type::kU32: case Type::kF32: return 4;
-    case Type::kF64: return 8;
-    default: return 0;
+    case Type::kI8:
+    case Type::kU8:
+      return 1;
+    case Type::kI16:
+    case Type::kU16:
+      return 2;
+    case Type::kI32:
+    case Type::kU32:
+    case Type::kF32:
+      return 4;
+    case Type::kF64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -57,15 +66,50 @@ class Reader {
     if (!in_.read(reinterpret_cast<char*>(b), n)) return false;
     if (format_ == 2) std::reverse(b, b + n);
     switch (t) {
-      case Type::kI8: *v = static_cast<int8_t>(b[0]); break;
-      case Type::kU8: *v = b[0]; break;
-      case Type::kI16: { int16_t x; std::memcpy(&x, b, 2); *v = x; break; }
-      case Type::kU16: { uint16_t x; std::memcpy(&x, b, 2); *v = x; break; }
-      case Type::kI32: { int32_t x; std::memcpy(&x, b, 4); *v = x; break; }
-      case Type::kU32: { uint32_t x; std::memcpy(&x, b, 4); *v = x; break; }
-      case Type::kF32: { float x; std::memcpy(&x, b, 4); *v = x; break; }
-      case Type::kF64: { double x; std::memcpy(&x, b, 8); *v = x; break; }
-      default: return false;
+      case Type::kI8:
+        *v = static_cast<int8_t>(b[0]);
+        break;
+      case Type::kU8:
+        *v = b[0];
+        break;
+      case Type::kI16: {
+        int16_t x;
+        std::memcpy(&x, b, 2);
+        *v = x;
+        break;
+      }
+      case Type::kU16: {
+        uint16_t x;
+        std::memcpy(&x, b, 2);
+        *v = x;
+        break;
+      }
+      case Type::kI32: {
+        int32_t x;
+        std::memcpy(&x, b, 4);
+        *v = x;
+        break;
+      }
+      case Type::kU32: {
+        uint32_t x;
+        std::memcpy(&x, b, 4);
+        *v = x;
+        break;
+      }
+      case Type::kF32: {
+        float x;
+        std::memcpy(&x, b, 4);
+        *v = x;
+        break;
+      }
+      case Type::kF64: {
+        double x;
+        std::memcpy(&x, b, 8);
+        *v = x;
+        break;
+      }
+      default:
+        return false;
     }
     return true;
   }
@@ -87,7 +131,10 @@ bool read_ply(std::ifstream& in, Mesh* out, std::string* error) {
     if (kw == "format") {
       std::string f;
       ls >> f;
-      format = f == "ascii" ? 0 : f == "binary_little_endian" ? 1 : f == "binary_big_endian" ? 2 : -1;
+      format = f == "ascii"                  ? 0
+               : f == "binary_little_endian" ? 1
+               : f == "binary_big_endian"    ? 2
+                                             : -1;
     } else if (kw == "element") {
       Element e;
       ls >> e.name >> e.count;

@@ -53,10 +53,10 @@ TEST(PointTriangle, Regions) {
   t.V = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   t.F = {{0, 1, 2}};
   const TriangleBvh bvh(t);
-  EXPECT_NEAR(bvh.distance({0.2, 0.2, 0.5}), 0.5, 1e-12);               // face interior
-  EXPECT_NEAR(bvh.distance({-1, -1, 0}), std::sqrt(2.0), 1e-12);        // vertex region
-  EXPECT_NEAR(bvh.distance({1, 1, 0}), std::sqrt(0.5), 1e-12);          // hypotenuse edge
-  EXPECT_NEAR(bvh.distance({0.5, -2, 1}), std::sqrt(5.0), 1e-12);       // edge y = 0
+  EXPECT_NEAR(bvh.distance({0.2, 0.2, 0.5}), 0.5, 1e-12);          // face interior
+  EXPECT_NEAR(bvh.distance({-1, -1, 0}), std::sqrt(2.0), 1e-12);   // vertex region
+  EXPECT_NEAR(bvh.distance({1, 1, 0}), std::sqrt(0.5), 1e-12);     // hypotenuse edge
+  EXPECT_NEAR(bvh.distance({0.5, -2, 1}), std::sqrt(5.0), 1e-12);  // edge y = 0
 }
 
 TEST(PointTriangle, DegenerateTriangle) {
@@ -144,11 +144,13 @@ TEST(D1, ShiftedPointSets) {
   // Grid with spacing 1 shifted by 0.25 along x: every nearest neighbour is 0.25 away.
   std::vector<Vec3> a, b;
   for (int i = 0; i < 10; ++i)
-    for (int j = 0; j < 10; ++j) a.push_back({double(i), double(j), 0}), b.push_back({i + 0.25, double(j), 0});
+    for (int j = 0; j < 10; ++j)
+      a.push_back({double(i), double(j), 0}), b.push_back({i + 0.25, double(j), 0});
   EXPECT_NEAR(d1_mse(a, b), 0.0625, 1e-12);
   // PointCloudIndex against brute force on an irregular set.
   std::vector<Vec3> c;
-  for (int i = 0; i < 500; ++i) c.push_back({std::sin(i * 1.7), std::cos(i * 0.37), std::sin(i * 0.11)});
+  for (int i = 0; i < 500; ++i)
+    c.push_back({std::sin(i * 1.7), std::cos(i * 0.37), std::sin(i * 0.11)});
   const PointCloudIndex idx(c);
   for (int q = 0; q < 50; ++q) {
     const Vec3 p{std::cos(q * 0.9), std::sin(q * 2.3), std::cos(q * 0.5)};
