@@ -375,6 +375,9 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   }
   if (o.bit_depth != 8 && o.bit_depth != 10) return bad("bit depth must be 8 or 10");
   if (o.gop < 1) return bad("gop must be >= 1");
+  if (o.stretch_iterations < 0 || o.stretch_iterations > 64) {
+    return bad("stretch_iterations in [0, 64]");
+  }
   if (o.fps_num == 0 || o.fps_den == 0) return bad("fps must be positive");
   if (!o.lossless) {
     if (o.rate == EncoderOptions::Rate::kQp && (o.qp < 0 || o.qp > 51)) return bad("qp in [0, 51]");
@@ -398,6 +401,7 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   cg.threads = std::max(1, o.threads);
   impl->builder = std::make_unique<enc::CutGraphBuilder>(cg);
   impl->chart_options.grid_sizes = o.tiers;
+  impl->chart_options.stretch_iterations = o.stretch_iterations;
 
   fmt::SequenceHeader seq;
   seq.fps_num = o.fps_num;

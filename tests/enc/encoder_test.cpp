@@ -15,6 +15,7 @@
 #include "h264_encoder.hpp"
 #include "mesh_io.hpp"
 #include "mesh_topology.hpp"
+#include "synth.hpp"
 #include "writer/container_writer.hpp"
 
 #ifdef GIV_HAVE_AVCODEC_ADAPTER
@@ -158,6 +159,11 @@ TEST(Encoder, RejectsBadOptions) {
   o.gop = 0;
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
   o.gop = 30;
+  o.stretch_iterations = -1;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.stretch_iterations = 65;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.stretch_iterations = 8;
   o.preset = "warp-speed";
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
 }
@@ -401,6 +407,43 @@ TEST(Encoder, SambaFramesEndToEnd) {
   const auto [worst, mean] = distance_to_input(d.meshes[0], in[0]);
   EXPECT_LT(mean, 0.02);
   (void)worst;
+}
+
+// The synthetic performer's arms and legs are long protrusions cut along their length: a plain
+// mean-value map squeezes them exponentially towards the cut tips (measured: 5% of the diagonal
+// of the input farther than that from the lossless decoded surface at N = 128). The encoder's
+// stretch reweighting must bring every input vertex close to the decoded surface.
+TEST(Encoder, PerformerLimbsCoveredAtLossless) {
+  enc::SynthOptions so;
+  const TriMesh in = enc::synth_frame(so, 10);
+  ASSERT_FALSE(in.V.empty());
+  auto coverage = [&](int stretch_iterations) {
+    EncoderOptions o;
+    o.tiers = {128};
+    o.lossless = true;
+    o.preset = "ultrafast";
+    o.stretch_iterations = stretch_iterations;
+    std::vector<uint8_t> bytes;
+    auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+    EXPECT_TRUE(enc.is_ok());
+    if (!enc.is_ok()) return 1.0;
+    EXPECT_TRUE(enc.value()->add_frame(in, "performer").is_ok());
+    EXPECT_TRUE(enc.value()->finish().is_ok());
+    const Decoded d = decode(bytes, 0);
+    EXPECT_EQ(d.meshes.size(), 1u);
+    if (d.meshes.size() != 1) return 1.0;
+    expect_watertight(d.meshes[0], 0);
+    TriMesh sample;  // every other input vertex keeps the brute-force distance fast
+    for (size_t v = 0; v < in.V.size(); v += 2) sample.V.push_back(in.V[v]);
+    return distance_to_input(sample, d.meshes[0]).first;  // of the decoded diagonal (~ input)
+  };
+  const double plain = coverage(0);
+  const double reweighted = coverage(EncoderOptions().stretch_iterations);
+  std::printf("[   info   ] performer, N=128 lossless: input->decoded max %.4f (plain map %.4f) of "
+              "the diagonal\n",
+              reweighted, plain);
+  EXPECT_LT(reweighted, 0.015);
+  EXPECT_LT(reweighted, 0.5 * plain);
 }
 
 #endif  // GIV_HAVE_AVCODEC_ADAPTER

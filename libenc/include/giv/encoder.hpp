@@ -49,6 +49,10 @@ struct EncoderOptions {
   int gop = 30;           // frames per segment (IDR in every tier at every segment start and
                           // every layout change)
   bool temporal = true;   // false = baseline: fresh cut and layout every frame (GIS baseline)
+  // Stretch-reducing reweighting of the mean value map (Yoshizawa et al.), 0..64 solves. Without it
+  // limbs cut along their length are squeezed exponentially towards the cut tips (Samba, N = 128,
+  // lossless: Hausdorff 6.1% of the diagonal with 0, 0.6-0.9% with 8).
+  int stretch_iterations = 8;
   bool largest_component = false;  // keep only the largest component of each frame
   uint32_t fps_num = 30, fps_den = 1;
   int threads = 2;                // 1: everything on the caller's thread; >= 2: a worker thread
