@@ -62,6 +62,10 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
                               s.message());
 }
 
+// A chart on a kept allocation whose stretch exceeds the previous frame's by this factor is redone
+// with a fresh allocation.
+constexpr double kStretchJump = 2.0;
+
 // Mean squared difference of two same-size images per coordinate, in units of 1/255 of the larger
 // bounding-box side of the two.
 double temporal_mse_8bit(const enc::GeometryImage& a, const enc::GeometryImage& b) {
@@ -116,6 +120,7 @@ struct Encoder::Impl {
   enc::BoundaryAllocation allocation;
   bool have_allocation = false;
   std::optional<enc::GeometryImage> prev_tier0;
+  double prev_stretch = 0;  // tier-0 stretch of the previous frame's chart
   // The open segment.
   fmt::Layout seg_layout;
   std::vector<std::vector<enc::GeometryImage>> seg_images;  // [frame][tier]
@@ -199,8 +204,18 @@ struct Encoder::Impl {
       // The previous frame's interval allocation may not fit this frame: start a fresh layout.
       chart = enc::ChartResult();
       cs = enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &chart);
+    } else if (cs.is_ok() && chart.stats.allocation_reused && prev_stretch > 0 &&
+               chart.stats.stretch_l2 > kStretchJump * prev_stretch) {
+      // The kept allocation no longer suits this frame's path lengths (a branch node slid along
+      // the cut; Samba frame 89: stretch 2.1 -> 7.7e6). A fresh layout costs an IDR, not quality.
+      enc::ChartResult fresh;
+      if (enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &fresh).is_ok() &&
+          fresh.stats.stretch_l2 < chart.stats.stretch_l2) {
+        chart = std::move(fresh);
+      }
     }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
+    prev_stretch = chart.stats.stretch_l2;
     if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {
       return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) +
                                                ": chart returned the wrong number of tiers");

@@ -439,9 +439,10 @@ TEST(Encoder, PerformerLimbsCoveredAtLossless) {
   };
   const double plain = coverage(0);
   const double reweighted = coverage(EncoderOptions().stretch_iterations);
-  std::printf("[   info   ] performer, N=128 lossless: input->decoded max %.4f (plain map %.4f) of "
-              "the diagonal\n",
-              reweighted, plain);
+  std::printf(
+      "[   info   ] performer, N=128 lossless: input->decoded max %.4f (plain map %.4f) of "
+      "the diagonal\n",
+      reweighted, plain);
   EXPECT_LT(reweighted, 0.015);
   EXPECT_LT(reweighted, 0.5 * plain);
 }
