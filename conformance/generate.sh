@@ -9,7 +9,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${GIV_CONF_BUILD_DIR:-build-conf}
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGIV_BUILD_BENCH=OFF >/dev/null
-cmake --build "$build" -j"${GIV_JOBS:-2}" --target giv_conformance_gen giv_conformance >/dev/null
+targets=(giv_conformance_gen giv_conformance)
+# The encoder-made vectors need the current giv CLI, not a stale one.
+cmake --build "$build" --target help | grep -qE '^\.\.\. giv$' && targets+=(giv)
+cmake --build "$build" -j"${GIV_JOBS:-2}" --target "${targets[@]}" >/dev/null
 out="$build/regen"
 rm -rf "$out"
 "$build/conformance/giv_conformance_gen" "$out"
