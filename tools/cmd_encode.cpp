@@ -38,6 +38,8 @@ const char kHelp[] =
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
     "  --fps N                frame rate, 1..1000 (default 30)\n"
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
+    "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 8;\n"
+    "                         0 is ~2x faster but squeezes long limbs into a few samples)\n"
     "  --preset NAME          x264 preset, ultrafast..veryslow (default medium)\n"
     "  -h, --help             this help\n"
     "\n"
@@ -59,6 +61,7 @@ int cmd_encode(int argc, char** argv) {
              {"--largest-component", nullptr},
              {"--fps", "N"},
              {"--threads", "N"},
+             {"--stretch-iterations", "N"},
              {"--preset", "NAME"}},
             kHelp, argc, argv);
   if (!args.has("--output")) args.usage_error("missing -o OUT.giv");
@@ -98,6 +101,7 @@ int cmd_encode(int argc, char** argv) {
   o.fps_num = uint32_t(args.integer("--fps", 1, 1000, o.fps_num));
   o.fps_den = 1;
   o.threads = int(args.integer("--threads", 1, 2, o.threads));
+  o.stretch_iterations = int(args.integer("--stretch-iterations", 0, 64, o.stretch_iterations));
   o.preset = args.str("--preset", o.preset);
   static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
                                          "medium",    "slow",      "slower",   "veryslow"};
