@@ -36,12 +36,15 @@ Status allocate_intervals(const std::vector<double>& path_length,
   if (min_total > int64_t(perimeter))
     return Status(StatusCode::kInvalidArgument, "allocate_intervals: grid too small for " +
                                                     std::to_string(min_total) + " segments");
+  // At least 2 intervals per path when the perimeter allows: with 1-interval paths the decoder's
+  // clean-up can leave a non-manifold edge (spec/reconstruction.md, informative notes).
+  const int64_t min_n = 2 * min_total <= int64_t(perimeter) ? 2 : 1;
   std::vector<int64_t> n(np);
   std::vector<double> rem(np);
   for (size_t p = 0; p < np; ++p) {
     const double ideal = total > 0 ? perimeter * std::max(0.0, path_length[p]) / total
                                    : double(perimeter) / min_total;
-    n[p] = std::max<int64_t>(1, int64_t(std::floor(ideal)));
+    n[p] = std::max<int64_t>(min_n, int64_t(std::floor(ideal)));
     rem[p] = ideal - double(n[p]);
   }
   int64_t left = perimeter;
@@ -60,7 +63,7 @@ Status allocate_intervals(const std::vector<double>& path_length,
                        [&](size_t a, size_t b) { return rem[a] < rem[b]; });
       bool any = false;
       for (size_t p : order)
-        if (left < 0 && n[p] > 1 && (multiplicity[p] <= -left || !any)) {
+        if (left < 0 && n[p] > min_n && (multiplicity[p] <= -left || !any)) {
           --n[p], rem[p] += 1, left += multiplicity[p], any = true;
         }
     }

@@ -64,8 +64,11 @@ TEST(Intervals, LargestRemainderSumsExactly) {
       double total = 0;
       for (size_t p = 0; p < len.size(); ++p) sum += mult[p] * n[p], total += mult[p] * len[p];
       EXPECT_EQ(sum, perimeter);
+      // Two intervals per path whenever the perimeter has room (1-interval paths can make the
+      // decoder's clean-up leave a non-manifold edge), else one.
+      const uint32_t min_n = 2 * std::accumulate(mult.begin(), mult.end(), 0u) <= perimeter ? 2 : 1;
       for (size_t p = 0; p < len.size(); ++p) {
-        EXPECT_GE(n[p], 1u);
+        EXPECT_GE(n[p], min_n);
         // Within one interval (two if the minimum of 1 took its share) of the ideal share.
         if (perimeter >= 124) {
           EXPECT_NEAR(n[p], perimeter * len[p] / total, 2.0);
