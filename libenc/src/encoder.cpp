@@ -3,7 +3,6 @@
 // worker charts, quantizes, codes and writes (each stage stays sequential, so output is
 // deterministic).
 // Until the cut-graph builder and chart land in the tree this file compiles to nothing.
-#if __has_include("cut_graph_builder.hpp") && __has_include("chart.hpp")
 #include "giv/encoder.hpp"
 
 #include <algorithm>
@@ -523,4 +522,3 @@ const EncoderSummary& Encoder::summary() const {
 
 }  // namespace giv
 
-#endif  // __has_include("cut_graph_builder.hpp")

@@ -19,41 +19,12 @@
 
 #include "chart.hpp"
 #include "cut_graph.hpp"
+#include "feature_test_meshes.hpp"
 #include "mesh.hpp"
 
 namespace giv::enc::charttest {
 
-inline TriMesh icosphere(int level) {
-  TriMesh m;
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  const double p[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                           {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                           {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  for (auto& q : p) m.V.push_back(Eigen::Vector3d(q[0], q[1], q[2]).normalized());
-  m.F = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (int l = 0; l < level; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      m.V.push_back((m.V[a] + m.V[b]).normalized());
-      return mid[key] = int(m.V.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> nf;
-    for (auto f : m.F) {
-      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-      nf.push_back({f[0], a, c});
-      nf.push_back({f[1], b, a});
-      nf.push_back({f[2], c, b});
-      nf.push_back({a, b, c});
-    }
-    m.F = nf;
-  }
-  return m;
-}
+using testmesh::icosphere;  // unit icosphere, shared with the feature tests
 
 // Unit sphere from a subdivided cube (a triangulation unrelated to the icosphere's).
 inline TriMesh cube_sphere(int k) {

@@ -1,6 +1,5 @@
 // End-to-end: synthetic closed mesh sequence -> giv::Encoder -> GIV bytes -> libdec + adapter ->
 // meshes. Needs the libavcodec adapter for decoding.
-#if __has_include("cut_graph_builder.hpp") && __has_include("chart.hpp")
 #include "giv/encoder.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +11,7 @@
 #include <map>
 #include <random>
 
+#include "feature_test_meshes.hpp"
 #include "h264_encoder.hpp"
 #include "mesh_io.hpp"
 #include "mesh_topology.hpp"
@@ -27,37 +27,7 @@ namespace {
 
 using enc::TriMesh;
 
-// Icosphere with `levels` subdivisions.
-TriMesh icosphere(int levels) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriMesh m;
-  m.V = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.F = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (auto& v : m.V) v.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      m.V.push_back((m.V[a] + m.V[b]).normalized());
-      return mid[key] = int(m.V.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> f2;
-    for (const auto& f : m.F) {
-      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-      f2.push_back({f[0], a, c});
-      f2.push_back({f[1], b, a});
-      f2.push_back({f[2], c, b});
-      f2.push_back({a, b, c});
-    }
-    m.F = std::move(f2);
-  }
-  return m;
-}
+using enc::testmesh::icosphere;
 
 // Frame t: a sphere with four animated protrusions ("head, arms, leg"), its sampling re-oriented
 // by a per-frame random rotation so that the connectivity differs from frame to frame.
@@ -451,5 +421,3 @@ TEST(Encoder, PerformerLimbsCoveredAtLossless) {
 
 }  // namespace
 }  // namespace giv
-
-#endif  // __has_include("cut_graph_builder.hpp")
