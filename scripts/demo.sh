@@ -51,17 +51,18 @@ print(f"raw meshes (binary PLY, float32): {raw:,} bytes ({raw / info['frames'] /
 print(f"GIV file, all {len(tiers)} tiers:  {giv:,} bytes -> compression ratio {raw / giv:.1f}:1, "
       f"{giv * 8 / secs / 1e3:.0f} kbit/s")
 print()
-print("tier  grid      bytes (video+meta)  ratio vs raw  kbit/s   RMS error       Hausdorff")
+print("tier  grid      bytes (video+meta)  ratio vs raw  kbit/s   RMS error       Hausdorff (mean, max)")
 for t in info["tiers"]:
     c = json.load(open(os.path.join(out, f"compare_{t['size']}.json")))
     alone = t["bytes"] + meta  # what a client streaming only this tier downloads (upper bound)
     print(f"{t['index']:>4}  {t['size']:>3}x{t['size']:<3}  {alone:>12,}        {raw / alone:>7.1f}:1  "
           f"{alone * 8 / secs / 1e3:>7.0f}   {100 * c['rms_relative']:.4f}% diag  "
-          f"{100 * c['hausdorff_relative']:.3f}% diag")
+          f"{100 * c['hausdorff_relative_mean']:.3f}%, {100 * c['hausdorff_relative']:.3f}% diag")
 print()
-print("Distortion: vertex-to-surface distances measured both ways (source vertices to the decoded")
-print("surface and decoded vertices to the source surface), relative to the bounding-box diagonal")
-print(f"(about {c['bbox_diagonal']:.2f} m). The decoded meshes are the geometry-image resamplings.")
+print("Distortion (giv compare): point-to-surface distances measured both ways from 20,000 area samples")
+print("and every vertex of each surface; Hausdorff per frame, mean and max over frames; relative to the")
+print(f"bounding-box diagonal (about {c['bbox_diagonal']:.2f} m). The decoded meshes are the geometry-image")
+print("resamplings.")
 PY
 echo
 echo "demo: done. Files in $OUT/ (frames/, demo.giv, decoded_*/)."
