@@ -31,6 +31,106 @@ TriMesh subset(const TriMesh& m, const std::vector<char>& keep_face, int* droppe
   return out;
 }
 
+struct Shape {
+  int euler, boundary_loops, components;
+  bool manifold;
+  bool operator==(const Shape& o) const {
+    return euler == o.euler && boundary_loops == o.boundary_loops && components == o.components &&
+           manifold == o.manifold;
+  }
+};
+Shape shape_of(const MeshTopology& t) {
+  return {t.euler(), static_cast<int>(t.boundary_loops.size()),
+          static_cast<int>(t.components.size()), t.is_manifold() && t.duplicate_faces.empty()};
+}
+
+// Merges every cluster of vertices joined by edges of length <= tol into its lowest-index vertex
+// and drops the faces that become degenerate. Returns the number of short edges.
+int collapse_short_edges(const TriMesh& m, const MeshTopology& topo, double tol, TriMesh* out,
+                         int* merged, int* removed_faces) {
+  std::vector<int> parent(m.V.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  int short_edges = 0;
+  for (const auto& e : topo.edges) {
+    if ((m.V[e.v0] - m.V[e.v1]).norm() > tol) continue;
+    ++short_edges;
+    const int a = find(e.v0), b = find(e.v1);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  *merged = 0;
+  *removed_faces = 0;
+  if (short_edges == 0) return 0;
+  for (size_t v = 0; v < m.V.size(); ++v) *merged += find(static_cast<int>(v)) != int(v);
+  TriMesh c;
+  c.V = m.V;
+  for (const auto& f : m.F) {
+    const std::array<int, 3> g = {find(f[0]), find(f[1]), find(f[2])};
+    if (g[0] == g[1] || g[1] == g[2] || g[2] == g[0]) {
+      ++*removed_faces;
+      continue;
+    }
+    c.F.push_back(g);
+  }
+  *out = subset(c, std::vector<char>(c.F.size(), 1), nullptr);
+  return short_edges;
+}
+
+// Splits every interior edge whose endpoints both lie on an open boundary at its midpoint; each
+// face is re-triangulated by how many of its edges were split (1 -> 2 faces, 2 -> 3, 3 -> 4).
+// Returns the number of split edges.
+int split_chords(const MeshTopology& topo, TriMesh* m) {
+  std::vector<char> on_boundary(m->V.size(), 0);
+  for (int e : topo.boundary_edges)
+    on_boundary[topo.edges[e].v0] = on_boundary[topo.edges[e].v1] = 1;
+  std::vector<int> mid(topo.edges.size(), -1);
+  int count = 0;
+  for (size_t e = 0; e < topo.edges.size(); ++e) {
+    const auto& E = topo.edges[e];
+    if (E.num_faces != 2 || !on_boundary[E.v0] || !on_boundary[E.v1]) continue;
+    mid[e] = static_cast<int>(m->V.size());
+    m->V.push_back(0.5 * (m->V[E.v0] + m->V[E.v1]));
+    ++count;
+  }
+  if (count == 0) return 0;
+  std::vector<std::array<int, 3>> F;
+  F.reserve(m->F.size() + 2 * count);
+  for (size_t f = 0; f < m->F.size(); ++f) {
+    const auto& t = m->F[f];
+    // s[i]: midpoint on edge (t[i], t[i+1]) or -1; face_edge[f][c] is the edge opposite corner c.
+    int s[3];
+    for (int i = 0; i < 3; ++i) s[i] = mid[topo.face_edge[f][(i + 2) % 3]];
+    const int n = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
+    if (n == 0) {
+      F.push_back(t);
+    } else if (n == 3) {
+      F.push_back({t[0], s[0], s[2]});
+      F.push_back({t[1], s[1], s[0]});
+      F.push_back({t[2], s[2], s[1]});
+      F.push_back({s[0], s[1], s[2]});
+    } else {
+      // Rotate so that edge (a, b) is split; with two splits, (b, c) is the other one.
+      int r = 0;
+      while (!(s[r] >= 0 && (n == 1 || s[(r + 1) % 3] >= 0))) ++r;
+      const int a = t[r], b = t[(r + 1) % 3], c = t[(r + 2) % 3];
+      const int mab = s[r], mbc = s[(r + 1) % 3];
+      if (n == 1) {
+        F.push_back({a, mab, c});
+        F.push_back({mab, b, c});
+      } else {
+        F.push_back({a, mab, c});
+        F.push_back({mab, b, mbc});
+        F.push_back({mab, mbc, c});
+      }
+    }
+  }
+  m->F = std::move(F);
+  return count;
+}
+
 std::string join_sizes(const std::vector<int>& v, size_t max_items) {
   std::ostringstream s;
   for (size_t i = 0; i < v.size() && i < max_items; ++i) s << (i ? ", " : "") << v[i];
@@ -145,7 +245,47 @@ Status validate_mesh(const TriMesh& mesh, const std::string& name, const Validat
     }
   }
 
-  // Pass 3: manifoldness and boundaries of what is left.
+  // Pass 3: zero-length edges (coincident vertices joined by an edge; tvmc-pent frame 0 has 237,
+  // leaving 23 vertices with no incident area) are collapsed when that keeps the topology.
+  {
+    double diag = 0;
+    Eigen::Vector3d lo = clean.V[0], hi = clean.V[0];
+    for (const auto& p : clean.V) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    diag = (hi - lo).norm();
+    TriMesh collapsed;
+    r.zero_edges = collapse_short_edges(clean, topo, options.zero_edge_tolerance * diag, &collapsed,
+                                        &r.merged_vertices, &r.collapsed_faces);
+    if (r.zero_edges > 0) {
+      MeshTopology ct;
+      GIV_RETURN_IF_ERROR(build_topology(collapsed, &ct));
+      const std::string what = std::to_string(r.zero_edges) + " zero-length edges";
+      if (!collapsed.F.empty() && shape_of(ct) == shape_of(topo)) {
+        r.warnings.push_back(what + " collapsed (" + std::to_string(r.merged_vertices) +
+                             " vertices merged, " + std::to_string(r.collapsed_faces) +
+                             " faces removed)");
+        clean = std::move(collapsed);
+        topo = std::move(ct);
+      } else {
+        r.errors.push_back(what +
+                           " (coincident vertices) that cannot be collapsed without "
+                           "changing the topology");
+      }
+    }
+  }
+
+  if (options.split_open_chords && !topo.boundary_edges.empty() && topo.is_manifold()) {
+    r.split_chords = split_chords(topo, &clean);
+    if (r.split_chords > 0) {
+      r.warnings.push_back(std::to_string(r.split_chords) +
+                           " interior edges between boundary vertices split");
+      GIV_RETURN_IF_ERROR(build_topology(clean, &topo));
+    }
+  }
+
+  // Pass 4: manifoldness and boundaries of what is left.
   r.nonmanifold_edges = static_cast<int>(topo.nonmanifold_edges.size());
   r.nonmanifold_vertices = static_cast<int>(topo.nonmanifold_vertices.size());
   r.inconsistent_edges = static_cast<int>(topo.inconsistent_edges.size());

@@ -21,6 +21,14 @@ struct ValidationOptions {
   // Open boundaries are accepted (the cut graph treats each loop as a hole); when false they are
   // errors.
   bool allow_open = true;
+  // Vertices joined by an edge no longer than this fraction of the bounding-box diagonal are merged
+  // (the faces on the edge vanish) when that keeps the topology; otherwise such edges are errors.
+  // A zero-length edge gives its faces zero area, so cotangent / mean value weights are infinite.
+  double zero_edge_tolerance = 1e-8;
+  // On open meshes, interior edges joining two boundary vertices are split at their midpoint (the
+  // surface is unchanged). Cut paths may not run through boundary vertices, so without this a
+  // strip of faces whose vertices all lie on the boundary separates the mesh for the cut graph.
+  bool split_open_chords = true;
 };
 
 struct ValidationReport {
@@ -29,7 +37,11 @@ struct ValidationReport {
   int bad_indices = 0;          // face indices outside [0, V)
   int degenerate_faces = 0;     // repeated vertex index
   int duplicate_faces = 0;      // same vertex set as an earlier face
-  int zero_area_faces = 0;      // distinct indices, (near) zero area: warning only
+  int zero_area_faces = 0;      // distinct indices, (near) zero area: warning only (after merging)
+  int zero_edges = 0;           // edges of (near) zero length in the input (after face removal)
+  int merged_vertices = 0;      // vertices merged away by collapsing them
+  int collapsed_faces = 0;      // faces that vanished with them
+  int split_chords = 0;         // interior edges between two boundary vertices split
   int isolated_vertices = 0;    // referenced by no face (removed in the output)
   int nonmanifold_edges = 0, nonmanifold_vertices = 0, inconsistent_edges = 0;
   int boundary_edges = 0, boundary_loops = 0;

@@ -1,0 +1,173 @@
+// Input defects seen in the real data sets, each reproduced on a small synthetic mesh: zero-length
+// edges (tvmc-pent frames 0-1), strips of faces whose vertices all lie on an open boundary
+// (tvmc-dancer), and what the whole pipeline makes of them.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "chart.hpp"
+#include "cut_graph_builder.hpp"
+#include "feature_test_meshes.hpp"
+#include "mesh_topology.hpp"
+#include "mesh_validate.hpp"
+
+namespace giv::enc {
+namespace {
+
+bool mentions(const Status& s, const std::string& what) {
+  return s.message().find(what) != std::string::npos;
+}
+
+// Splits edge (a, b) at a point coincident with a: the two faces on the edge become four, two of
+// them with zero area (what tvmc-pent frame 0 has 308 of).
+TriMesh split_at_endpoint(const TriMesh& in, int a, int b) {
+  TriMesh m = in;
+  const int s = static_cast<int>(m.V.size());
+  m.V.push_back(m.V[a]);
+  std::vector<std::array<int, 3>> F;
+  for (const auto& f : m.F) {
+    int i = 0;
+    for (; i < 3; ++i) {
+      const int x = f[i], y = f[(i + 1) % 3];
+      if ((x == a && y == b) || (x == b && y == a)) break;
+    }
+    if (i == 3) {
+      F.push_back(f);
+      continue;
+    }
+    const int x = f[i], y = f[(i + 1) % 3], o = f[(i + 2) % 3];
+    F.push_back({x, s, o});
+    F.push_back({s, y, o});
+  }
+  m.F = std::move(F);
+  return m;
+}
+
+// Charts one frame the way the encoder does (validation, cut graph, square map).
+Status chart_one(const TriMesh& raw, const std::string& name, ChartResult* out) {
+  TriMesh m;
+  GIV_RETURN_IF_ERROR(validate_mesh(raw, name, {}, &m));
+  CutGraphBuilder b;
+  CutGraph cg;
+  CutGraphStats st;
+  GIV_RETURN_IF_ERROR(b.build(m, &cg, &st));
+  ChartOptions co;
+  co.grid_sizes = {33};
+  co.stretch_iterations = 2;
+  return chart_frame(m, cg, co, nullptr, out);
+}
+
+TEST(Robustness, ZeroLengthEdgesAreCollapsed) {
+  const TriMesh ico = testmesh::icosphere(3);
+  TriMesh m = ico;
+  // Three separate zero-length edges (faces of the level-3 icosphere are far apart).
+  for (const auto& f : {ico.F[0], ico.F[200], ico.F[700]}) m = split_at_endpoint(m, f[0], f[1]);
+  ASSERT_EQ(m.V.size(), ico.V.size() + 3);
+  TriMesh out;
+  ValidationReport r;
+  const Status s = validate_mesh(m, "zero.ply", {}, &out, &r);
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  EXPECT_EQ(r.zero_edges, 3);
+  EXPECT_EQ(r.merged_vertices, 3);
+  EXPECT_EQ(r.collapsed_faces, 6);
+  EXPECT_EQ(r.zero_area_faces, 0);
+  EXPECT_EQ(out.V.size(), ico.V.size());
+  EXPECT_EQ(out.F.size(), ico.F.size());
+  EXPECT_EQ(r.genus, 0);
+  EXPECT_NE(r.summary("zero.ply").find("zero-length edges collapsed"), std::string::npos);
+  // The square map of the repaired mesh is finite and without flips; unrepaired, the mean value
+  // weights of the zero-length edges are infinite.
+  ChartResult c;
+  const Status cs = chart_one(m, "zero.ply", &c);
+  ASSERT_TRUE(cs.is_ok()) << cs.message();
+  EXPECT_EQ(c.stats.flipped, 0);
+  ValidationOptions keep;
+  keep.zero_edge_tolerance = -1;  // collapse nothing
+  TriMesh raw;
+  ASSERT_TRUE(validate_mesh(m, "zero.ply", keep, &raw).is_ok());
+  EXPECT_EQ(raw.V.size(), m.V.size());
+  CutGraphBuilder b;
+  CutGraph cg;
+  CutGraphStats st;
+  Status rs = b.build(raw, &cg, &st);
+  if (rs.is_ok()) {
+    ChartOptions co;
+    co.grid_sizes = {33};
+    rs = chart_frame(raw, cg, co, nullptr, &c);
+  }
+  EXPECT_FALSE(rs.is_ok());
+}
+
+TEST(Robustness, ZeroLengthEdgeThatWouldChangeTopologyIsAnError) {
+  // A tetrahedron with two coincident vertices: collapsing their edge leaves two faces on the same
+  // three vertices (not a surface any more).
+  TriMesh m;
+  m.V = {{0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.F = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  ValidationReport r;
+  const Status s = validate_mesh(m, "pinch.ply", {}, nullptr, &r);
+  EXPECT_FALSE(s.is_ok());
+  EXPECT_TRUE(mentions(s, "pinch.ply")) << s.message();
+  EXPECT_TRUE(mentions(s, "zero-length")) << s.message();
+}
+
+// Two planar w x h grids side by side, each with a one-quad hole in its middle, joined by one quad
+// between their facing boundary columns. Every vertex of the bridge is on the open boundary, so no
+// cut path can cross it to link the far lobe's hole.
+TriMesh dumbbell(int w, int h) {
+  TriMesh m;
+  auto grid = [&](double x0) {
+    const int base = static_cast<int>(m.V.size());
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) m.V.push_back({x0 + i, double(j), 0.0});
+    auto id = [&](int i, int j) { return base + j * w + i; };
+    for (int j = 0; j + 1 < h; ++j)
+      for (int i = 0; i + 1 < w; ++i) {
+        if (i == w / 2 && j == h / 2) continue;  // the hole
+        m.F.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        m.F.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    return base;
+  };
+  const int a = grid(0), b = grid(w);  // b's column 0 sits one unit right of a's last column
+  const int j = h / 2;
+  const int a0 = a + j * w + (w - 1), a1 = a + (j + 1) * w + (w - 1);
+  const int b0 = b + j * w, b1 = b + (j + 1) * w;
+  m.F.push_back({a0, b0, b1});
+  m.F.push_back({a0, b1, a1});
+  return m;
+}
+
+TEST(Robustness, BoundaryStripDoesNotDisconnectTheCutGraph) {
+  const TriMesh m = dumbbell(12, 7);
+  MeshTopology t;
+  ASSERT_TRUE(build_topology(m, &t).is_ok());
+  ASSERT_EQ(t.components.size(), 1u);
+  ASSERT_EQ(t.boundary_loops.size(), 3u);
+  TriMesh out;
+  ValidationReport r;
+  ASSERT_TRUE(validate_mesh(m, "dumbbell.ply", {}, &out, &r).is_ok());
+  // The bridge's three edges and one diagonal at two corners of each grid.
+  EXPECT_EQ(r.split_chords, 7);
+  // Each split chord adds a vertex and splits its two faces.
+  EXPECT_EQ(out.V.size(), m.V.size() + 7);
+  EXPECT_EQ(out.F.size(), m.F.size() + 14);
+  EXPECT_EQ(r.genus, 0);
+  EXPECT_EQ(r.boundary_loops, 3);
+  // Without the splits the far lobe's hole is unreachable through interior vertices.
+  ValidationOptions nosplit;
+  nosplit.split_open_chords = false;
+  TriMesh raw;
+  ASSERT_TRUE(validate_mesh(m, "dumbbell.ply", nosplit, &raw).is_ok());
+  CutGraphBuilder b;
+  CutGraph cg;
+  CutGraphStats st;
+  EXPECT_FALSE(b.build(raw, &cg, &st).is_ok());
+  ChartResult c;
+  const Status cs = chart_one(m, "dumbbell.ply", &c);
+  ASSERT_TRUE(cs.is_ok()) << cs.message();
+  EXPECT_EQ(c.stats.flipped, 0);
+}
+
+}  // namespace
+}  // namespace giv::enc
