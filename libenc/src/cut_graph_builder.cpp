@@ -377,6 +377,27 @@ Status greedy(Frame* fr) {
   return Status::ok();
 }
 
+// A cut of one edge between two tips (a closed genus-0 mesh whose only extremity is a neighbour
+// of the centre, e.g. any tetrahedron) does not open the mesh: neither end is duplicated. Re-route
+// it through the third vertex of a face on the edge.
+void widen_single_edge_cut(Frame* fr) {
+  if (fr->genus != 0 || !fr->topo->boundary_loops.empty() || fr->adds.size() != 1) return;
+  Addition& a = fr->adds[0];
+  if (a.path.size() != 2) return;
+  const int e = fr->topo->find_edge(a.path[0], a.path[1]);
+  if (e < 0) return;
+  const auto& f = fr->mesh->F[fr->topo->edges[e].f0];
+  int w = -1;
+  for (int v : f) {
+    if (v != a.path[0] && v != a.path[1]) w = v;
+  }
+  if (w < 0) return;
+  fr->cut_edge[e] = 0;
+  a.path = {a.path[0], w, a.path[1]};
+  a.arc = arc_of(*fr, a.path);
+  add_path_to_graph(fr, a.path, 0);
+}
+
 // ---- temporal construction -------------------------------------------------------------------
 
 // Eq. 9 restricted to the host path: lambda-weighted arc position between the vertex
@@ -1277,6 +1298,7 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   }
   st.temporal_used = done;
   if (!done) GIV_RETURN_IF_ERROR(greedy(&fr));
+  widen_single_edge_cut(&fr);
   CutGraph cg;
   GIV_RETURN_IF_ERROR(assemble(fr, &cg));
   // Safety net: never hand an invalid cut to cut-open (cheap, O(V + |cut|)).

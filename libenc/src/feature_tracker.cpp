@@ -257,6 +257,26 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
     for (double& d : cd[0]) d /= fr.scale;
     fr.dist.push_back(std::move(cd[0]));
   }
+  // A closed mesh needs at least one extremity to be cut open (a genus-0 one has nothing else). On
+  // a shape with no persistent maximum apart from the centre (the icosahedron: mu is constant) the
+  // vertex farthest from the centre stands in; it keeps the id of a lone previous extremity.
+  if (id_cand.empty() && topo.boundary_edges.empty()) {
+    int far = -1;
+    for (int v = 0; v < nv; ++v) {
+      if (v == centre || topo.degree(v) == 0 || !std::isfinite(fr.dist[0][v])) continue;
+      if (far < 0 || fr.dist[0][v] > fr.dist[0][far]) far = v;
+    }
+    if (far >= 0) {
+      std::vector<std::vector<double>> fd;
+      GIV_RETURN_IF_ERROR(distance_fields(topo, edge_len, heat, {far}, 1, &fd));
+      for (double& d : fd[0]) d /= fr.scale;
+      cand.push_back({far, 0.0, true, static_cast<int>(cf.size())});
+      cf.push_back(std::move(fd[0]));
+      const int id =
+          use_prev && prev_.extremities.size() == 1 ? prev_.extremities[0].id : next_id_++;
+      id_cand.push_back({id, static_cast<int>(cand.size()) - 1});
+    }
+  }
   for (const auto& [id, j] : id_cand) {
     Feature f;
     f.id = id;

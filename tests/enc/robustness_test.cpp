@@ -169,5 +169,37 @@ TEST(Robustness, BoundaryStripDoesNotDisconnectTheCutGraph) {
   EXPECT_EQ(c.stats.flipped, 0);
 }
 
+// Closed genus-0 shapes without a persistent maximum apart from the centre: the icosahedron (mu is
+// constant by symmetry, so the global maximum is the centre) and the tetrahedron (every cut path is
+// a single edge). Both used to fail ("no extremity found", "a single-edge cut cannot open the
+// mesh").
+TEST(Robustness, SymmetricAndTinyClosedMeshesAreCut) {
+  TriMesh tetra;
+  tetra.V = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  tetra.F = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  for (const TriMesh& m : {testmesh::icosphere(0), tetra}) {
+    CutGraphBuilder b;
+    CutGraph cg;
+    CutGraphStats st;
+    for (int frame = 0; frame < 2; ++frame) {  // the second frame follows the first one's prior
+      const Status s = b.build(m, &cg, &st);
+      ASSERT_TRUE(s.is_ok()) << m.V.size() << " vertices: " << s.message();
+      EXPECT_EQ(st.extremities, 1);
+      EXPECT_EQ(st.structure_changed, frame == 0);
+      MeshTopology t;
+      ASSERT_TRUE(build_topology(m, &t).is_ok());
+      const Status vs = validate_cut_graph(m, t, cg);
+      EXPECT_TRUE(vs.is_ok()) << vs.message();
+      int edges = 0;
+      for (const auto& p : cg.paths) edges += static_cast<int>(p.vertices.size()) - 1;
+      EXPECT_GE(edges, 2);
+    }
+    ChartResult c;
+    const Status cs = chart_one(m, "shape.ply", &c);
+    ASSERT_TRUE(cs.is_ok()) << m.V.size() << " vertices: " << cs.message();
+    EXPECT_EQ(c.stats.flipped, 0);
+  }
+}
+
 }  // namespace
 }  // namespace giv::enc
