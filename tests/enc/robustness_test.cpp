@@ -3,11 +3,14 @@
 // (tvmc-dancer), and what the whole pipeline makes of them.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "chart.hpp"
 #include "cut_graph_builder.hpp"
 #include "feature_test_meshes.hpp"
+#include "mesh_io.hpp"
 #include "mesh_topology.hpp"
 #include "mesh_validate.hpp"
 
@@ -44,15 +47,18 @@ TriMesh split_at_endpoint(const TriMesh& in, int a, int b) {
 }
 
 // Charts one frame the way the encoder does (validation, cut graph, square map).
-Status chart_one(const TriMesh& raw, const std::string& name, ChartResult* out) {
+Status chart_one(const TriMesh& raw, const std::string& name, ChartResult* out,
+                 bool largest_component = false, int grid = 33) {
   TriMesh m;
-  GIV_RETURN_IF_ERROR(validate_mesh(raw, name, {}, &m));
+  ValidationOptions vo;
+  vo.keep_largest_component = largest_component;
+  GIV_RETURN_IF_ERROR(validate_mesh(raw, name, vo, &m));
   CutGraphBuilder b;
   CutGraph cg;
   CutGraphStats st;
   GIV_RETURN_IF_ERROR(b.build(m, &cg, &st));
   ChartOptions co;
-  co.grid_sizes = {33};
+  co.grid_sizes = {grid};
   co.stretch_iterations = 2;
   return chart_frame(m, cg, co, nullptr, out);
 }
@@ -198,6 +204,32 @@ TEST(Robustness, SymmetricAndTinyClosedMeshesAreCut) {
     const Status cs = chart_one(m, "shape.ply", &c);
     ASSERT_TRUE(cs.is_ok()) << m.V.size() << " vertices: " << cs.message();
     EXPECT_EQ(c.stats.flipped, 0);
+  }
+}
+
+std::string data_dir() {
+  if (const char* d = std::getenv("GIV_DATA")) return d;
+  const auto repo = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
+  return (repo / ".." / "shared" / "data").string();
+}
+
+// Real data that used to fail: tvmc-pent frames 0-1 (zero-length edges: "heat method: no valid
+// source", "solve diverged") and tvmc-dancer's largest components (frames 0 and 2 "solve
+// diverged", frame 1 "a feature or hole is unreachable").
+TEST(Robustness, RealFramesThatUsedToFail) {
+  const std::string dir = data_dir();
+  const std::vector<std::pair<std::string, bool>> frames = {{"tvmc-pent/frame_0000.ply", false},
+                                                            {"tvmc-pent/frame_0001.ply", false},
+                                                            {"tvmc-dancer/frame_0000.ply", true},
+                                                            {"tvmc-dancer/frame_0001.ply", true},
+                                                            {"tvmc-dancer/frame_0002.ply", true}};
+  if (!std::filesystem::exists(dir + "/" + frames[0].first)) GTEST_SKIP() << "no data in " << dir;
+  for (const auto& [name, largest] : frames) {
+    TriMesh m;
+    ASSERT_TRUE(read_mesh(dir + "/" + name, &m).is_ok()) << name;
+    ChartResult c;
+    const Status s = chart_one(m, name, &c, largest, 65);
+    EXPECT_TRUE(s.is_ok()) << s.message();
   }
 }
 
