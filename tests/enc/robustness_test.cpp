@@ -10,9 +10,15 @@
 #include "chart.hpp"
 #include "cut_graph_builder.hpp"
 #include "feature_test_meshes.hpp"
+#include "giv/encoder.hpp"
 #include "mesh_io.hpp"
 #include "mesh_topology.hpp"
 #include "mesh_validate.hpp"
+#include "writer/container_writer.hpp"
+
+#ifdef GIV_HAVE_AVCODEC_ADAPTER
+#include "giv_dec_avcodec.h"
+#endif
 
 namespace giv::enc {
 namespace {
@@ -232,6 +238,82 @@ TEST(Robustness, RealFramesThatUsedToFail) {
     EXPECT_TRUE(s.is_ok()) << s.message();
   }
 }
+
+#ifdef GIV_HAVE_AVCODEC_ADAPTER
+
+std::vector<TriMesh> decode_all(const std::vector<uint8_t>& bytes) {
+  std::vector<TriMesh> out;
+  giv_avc_file* f = nullptr;
+  if (giv_avc_file_open_memory(bytes.data(), bytes.size(), 0, nullptr, &f) != GIV_OK) return out;
+  giv_avc_mesh m;
+  while (giv_avc_file_next(f, &m) == GIV_OK) {
+    TriMesh t;
+    for (uint32_t i = 0; i < m.vertex_count; ++i)
+      t.V.emplace_back(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+    for (uint32_t i = 0; i < m.triangle_count; ++i)
+      t.F.push_back({int(m.indices[3 * i]), int(m.indices[3 * i + 1]), int(m.indices[3 * i + 2])});
+    out.push_back(std::move(t));
+  }
+  giv_avc_file_close(&f);
+  return out;
+}
+
+// One sequence whose genus, feature count and defects change from frame to frame: every change
+// starts a new layout, and every decoded frame is watertight with the input's genus, lossless and
+// lossy.
+TEST(Robustness, GenusAndFeatureChangesDecodeWatertight) {
+  TriMesh tetra;
+  tetra.V = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  tetra.F = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  const TriMesh body = testmesh::protruding_sphere(3);
+  const TriMesh sphere = testmesh::icosphere(3);
+  const std::vector<std::pair<TriMesh, int>> frames = {
+      {body, 0},
+      {split_at_endpoint(body, body.F[10][0], body.F[10][1]), 0},  // zero-length edge
+      {testmesh::torus(32, 12), 1},
+      {testmesh::torus(32, 12), 1},
+      {testmesh::icosphere(0), 0},
+      {tetra, 0},
+      {sphere, 0}};
+  for (const bool lossless : {true, false}) {
+    EncoderOptions o;
+    o.tiers = {33};
+    o.gop = 30;
+    o.lossless = lossless;
+    o.qp = 40;
+    o.preset = "fast";
+    o.stretch_iterations = 2;
+    std::vector<FrameStats> stats;
+    o.progress = [&](const FrameStats& st) { stats.push_back(st); };
+    std::vector<uint8_t> bytes;
+    auto e = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+    ASSERT_TRUE(e.is_ok()) << e.status().message();
+    for (size_t t = 0; t < frames.size(); ++t) {
+      const Status s = e.value()->add_frame(frames[t].first, "frame" + std::to_string(t));
+      ASSERT_TRUE(s.is_ok()) << s.message();
+    }
+    ASSERT_TRUE(e.value()->finish().is_ok());
+    ASSERT_EQ(stats.size(), frames.size());
+    // Genus or feature count change at frames 2 and 4; frames 4-6 all have the centre and one
+    // extremity (one path), so they share a layout.
+    for (size_t t = 0; t < frames.size(); ++t) {
+      EXPECT_EQ(stats[t].new_layout, t == 0 || t == 2 || t == 4) << "frame " << t;
+    }
+    const std::vector<TriMesh> dec = decode_all(bytes);
+    ASSERT_EQ(dec.size(), frames.size());
+    for (size_t t = 0; t < frames.size(); ++t) {
+      MeshTopology topo;
+      ASSERT_TRUE(build_topology(dec[t], &topo).is_ok());
+      EXPECT_TRUE(topo.boundary_edges.empty()) << "frame " << t << " lossless " << lossless;
+      EXPECT_TRUE(topo.is_manifold()) << "frame " << t << " lossless " << lossless;
+      EXPECT_EQ(topo.components.size(), 1u) << "frame " << t;
+      EXPECT_EQ(topo.euler(), 2 - 2 * frames[t].second)
+          << "frame " << t << " lossless " << lossless;
+    }
+  }
+}
+
+#endif  // GIV_HAVE_AVCODEC_ADAPTER
 
 }  // namespace
 }  // namespace giv::enc
