@@ -1201,7 +1201,41 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   Frame fr;
   fr.mesh = &mesh;
   fr.topo = &topo;
-  fr.len = &len;
+  // Search lengths: penalized near open boundaries (see moat_penalty).
+  std::vector<double> search_len = len;
+  if (!topo.boundary_edges.empty() && opt.moat_penalty > 1 && opt.moat_rings > 0) {
+    std::vector<int> ring(mesh.V.size(), -1), front;
+    for (const auto& loop : topo.boundary_loops) {
+      double length = 0;
+      for (size_t i = 0; i < loop.size(); ++i)
+        length += (mesh.V[loop[i]] - mesh.V[loop[(i + 1) % loop.size()]]).norm();
+      const bool big = length >= opt.moat_min_loop * ff.scale;
+      for (int v : loop) {
+        ring[v] = 0;  // every boundary vertex: edges into any loop stay free
+        if (big) front.push_back(v);
+      }
+    }
+    for (int r = 1; r <= opt.moat_rings; ++r) {
+      std::vector<int> next;
+      for (int v : front) {
+        for (int k = topo.ring_begin[v]; k < topo.ring_begin[v + 1]; ++k) {
+          const int w = topo.ring_vertex[k];
+          if (ring[w] < 0) {
+            ring[w] = r;
+            next.push_back(w);
+          }
+        }
+      }
+      front = std::move(next);
+    }
+    for (size_t e = 0; e < search_len.size(); ++e) {
+      const int a = ring[topo.edges[e].v0], b = ring[topo.edges[e].v1];
+      // Edges into a boundary vertex keep their length: reaching a hole costs the same from
+      // every direction, and a path may still end on the loop.
+      if (a != 0 && b != 0 && (a > 0 || b > 0)) search_len[e] *= opt.moat_penalty;
+    }
+  }
+  fr.len = &search_len;
   fr.ff = &ff;
   fr.opt = &opt;
   fr.nv = static_cast<int>(mesh.V.size());
@@ -1238,9 +1272,9 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
     std::vector<char> bterm(fr.on_boundary.begin(), fr.on_boundary.end());
     q.terminal = &bterm;
     DijkstraResult tree;
-    dijkstra(topo, len, q, &tree);
+    dijkstra(topo, search_len, q, &tree);
     std::vector<std::vector<int>> loops;
-    GIV_RETURN_IF_ERROR(handle_loops(topo, len, fr.centre(), tree, &loops));
+    GIV_RETURN_IF_ERROR(handle_loops(topo, search_len, fr.centre(), tree, &loops));
     if (static_cast<int>(loops.size()) != 2 * genus) {
       return Status(StatusCode::kInternal, "cut graph: tree-cotree gave " +
                                                std::to_string(loops.size()) + " loops for genus " +

@@ -43,6 +43,15 @@ struct CutGraphOptions {
   // While the face array repeats, mu is reused for this many frames before being recomputed
   // (mu is intrinsic: near-isometric motion barely changes it). 0 = recompute every frame.
   int mu_reuse_frames = 1;
+  // On open meshes, path searches count edges within `moat_rings` rings of an open boundary this
+  // many times their length. A cut path (or handle loop) running alongside a hole at one or two
+  // edges leaves a strip whose vertices all map to the same side of the square, where the
+  // parameterization collapses (flipped / zero-area triangles). 1 = off.
+  double moat_penalty = 2.0;
+  int moat_rings = 2;
+  // Only around loops at least this long (fraction of sqrt(area)): a path cannot run far along a
+  // small hole (horse-gallop's two holes, 0.15 and 0.01, do better without).
+  double moat_min_loop = 0.25;
   int threads = 2;
 };
 

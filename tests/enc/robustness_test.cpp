@@ -3,6 +3,7 @@
 // (tvmc-dancer), and what the whole pipeline makes of them.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -211,6 +212,65 @@ TEST(Robustness, SymmetricAndTinyClosedMeshesAreCut) {
     ASSERT_TRUE(cs.is_ok()) << m.V.size() << " vertices: " << cs.message();
     EXPECT_EQ(c.stats.flipped, 0);
   }
+}
+
+// A torus with `holes` round holes on its tube (centres at tube angles spread around). Hole
+// boundaries near the handle loops are what the moat penalty is for.
+TriMesh holed_torus(int holes, double phase) {
+  const TriMesh t = testmesh::torus(48, 16);
+  std::vector<Eigen::Vector3d> centres;
+  for (int k = 0; k < holes; ++k) {
+    const double u = 2 * M_PI * k / holes + phase, v = phase * 3 + 1.7 * k;
+    centres.emplace_back((1 + 0.35 * std::cos(v)) * std::cos(u),
+                         (1 + 0.35 * std::cos(v)) * std::sin(u), 0.35 * std::sin(v));
+  }
+  return testmesh::remove_faces(t, [&](const Eigen::Vector3d& c) {
+    for (const auto& h : centres)
+      if ((c - h).norm() < 0.16) return true;
+    return false;
+  });
+}
+
+// Charts `m` with the given moat penalty; returns the number of flipped triangles (-1 on error).
+int flips_with_moat(const TriMesh& raw, double penalty, double* stretch = nullptr) {
+  TriMesh m;
+  if (!validate_mesh(raw, "holed", {}, &m).is_ok()) return -1;
+  CutGraphOptions o;
+  o.moat_penalty = penalty;
+  CutGraphBuilder b(o);
+  CutGraph cg;
+  CutGraphStats st;
+  if (!b.build(m, &cg, &st).is_ok()) return -1;
+  ChartOptions co;
+  co.grid_sizes = {65};
+  co.stretch_iterations = 8;
+  ChartResult c;
+  if (!chart_frame(m, cg, co, nullptr, &c).is_ok()) return -1;
+  if (stretch) *stretch = c.stats.stretch_l2;
+  return c.stats.flipped;
+}
+
+// Measured (12 tori, 1-4 holes): without the moat the stretch reaches 5.1 (3 holes, a handle loop
+// along a hole) and 3.7; with it at most 2.5.
+TEST(Robustness, MoatKeepsCutPathsOffHoles) {
+  double worst_with = 0, worst_without = 0;
+  for (int holes = 1; holes <= 4; ++holes) {
+    for (double phase : {0.1, 0.45, 0.8}) {
+      const TriMesh m = holed_torus(holes, phase);
+      double sa = 0, sb = 0;
+      const int a = flips_with_moat(m, CutGraphOptions().moat_penalty, &sa);
+      const int b = flips_with_moat(m, 1.0, &sb);
+      std::printf("[   info   ] %d holes, phase %.2f: flipped %d / %d, stretch %g / %g\n", holes,
+                  phase, a, b, sa, sb);
+      ASSERT_GE(a, 0);
+      ASSERT_GE(b, 0);
+      EXPECT_EQ(a, 0);
+      EXPECT_LT(sa, 3.0) << holes << " holes, phase " << phase;
+      worst_with = std::max(worst_with, sa);
+      worst_without = std::max(worst_without, sb);
+    }
+  }
+  EXPECT_LT(worst_with, worst_without);
 }
 
 std::string data_dir() {
