@@ -377,6 +377,27 @@ Status greedy(Frame* fr) {
   return Status::ok();
 }
 
+// A cut of one edge between two tips (a closed genus-0 mesh whose only extremity is a neighbour
+// of the centre, e.g. any tetrahedron) does not open the mesh: neither end is duplicated. Re-route
+// it through the third vertex of a face on the edge.
+void widen_single_edge_cut(Frame* fr) {
+  if (fr->genus != 0 || !fr->topo->boundary_loops.empty() || fr->adds.size() != 1) return;
+  Addition& a = fr->adds[0];
+  if (a.path.size() != 2) return;
+  const int e = fr->topo->find_edge(a.path[0], a.path[1]);
+  if (e < 0) return;
+  const auto& f = fr->mesh->F[fr->topo->edges[e].f0];
+  int w = -1;
+  for (int v : f) {
+    if (v != a.path[0] && v != a.path[1]) w = v;
+  }
+  if (w < 0) return;
+  fr->cut_edge[e] = 0;
+  a.path = {a.path[0], w, a.path[1]};
+  a.arc = arc_of(*fr, a.path);
+  add_path_to_graph(fr, a.path, 0);
+}
+
 // ---- temporal construction -------------------------------------------------------------------
 
 // Eq. 9 restricted to the host path: lambda-weighted arc position between the vertex
@@ -1180,7 +1201,41 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   Frame fr;
   fr.mesh = &mesh;
   fr.topo = &topo;
-  fr.len = &len;
+  // Search lengths: penalized near open boundaries (see moat_penalty).
+  std::vector<double> search_len = len;
+  if (!topo.boundary_edges.empty() && opt.moat_penalty > 1 && opt.moat_rings > 0) {
+    std::vector<int> ring(mesh.V.size(), -1), front;
+    for (const auto& loop : topo.boundary_loops) {
+      double length = 0;
+      for (size_t i = 0; i < loop.size(); ++i)
+        length += (mesh.V[loop[i]] - mesh.V[loop[(i + 1) % loop.size()]]).norm();
+      const bool big = length >= opt.moat_min_loop * ff.scale;
+      for (int v : loop) {
+        ring[v] = 0;  // every boundary vertex: edges into any loop stay free
+        if (big) front.push_back(v);
+      }
+    }
+    for (int r = 1; r <= opt.moat_rings; ++r) {
+      std::vector<int> next;
+      for (int v : front) {
+        for (int k = topo.ring_begin[v]; k < topo.ring_begin[v + 1]; ++k) {
+          const int w = topo.ring_vertex[k];
+          if (ring[w] < 0) {
+            ring[w] = r;
+            next.push_back(w);
+          }
+        }
+      }
+      front = std::move(next);
+    }
+    for (size_t e = 0; e < search_len.size(); ++e) {
+      const int a = ring[topo.edges[e].v0], b = ring[topo.edges[e].v1];
+      // Edges into a boundary vertex keep their length: reaching a hole costs the same from
+      // every direction, and a path may still end on the loop.
+      if (a != 0 && b != 0 && (a > 0 || b > 0)) search_len[e] *= opt.moat_penalty;
+    }
+  }
+  fr.len = &search_len;
   fr.ff = &ff;
   fr.opt = &opt;
   fr.nv = static_cast<int>(mesh.V.size());
@@ -1217,9 +1272,9 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
     std::vector<char> bterm(fr.on_boundary.begin(), fr.on_boundary.end());
     q.terminal = &bterm;
     DijkstraResult tree;
-    dijkstra(topo, len, q, &tree);
+    dijkstra(topo, search_len, q, &tree);
     std::vector<std::vector<int>> loops;
-    GIV_RETURN_IF_ERROR(handle_loops(topo, len, fr.centre(), tree, &loops));
+    GIV_RETURN_IF_ERROR(handle_loops(topo, search_len, fr.centre(), tree, &loops));
     if (static_cast<int>(loops.size()) != 2 * genus) {
       return Status(StatusCode::kInternal, "cut graph: tree-cotree gave " +
                                                std::to_string(loops.size()) + " loops for genus " +
@@ -1277,6 +1332,7 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   }
   st.temporal_used = done;
   if (!done) GIV_RETURN_IF_ERROR(greedy(&fr));
+  widen_single_edge_cut(&fr);
   CutGraph cg;
   GIV_RETURN_IF_ERROR(assemble(fr, &cg));
   // Safety net: never hand an invalid cut to cut-open (cheap, O(V + |cut|)).
