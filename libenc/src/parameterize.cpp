@@ -60,11 +60,13 @@ using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
 // x = S^-1 b for all columns at once with an LDLT factor: one pass over L per substitution
-// instead of one per column (the solves are memory bound).
-void ldlt_solve_block(const Ldlt& f, const Block& b, Block* x) {
+// instead of one per column (the solves are memory bound). K > 0 fixes the column count at
+// compile time (one tier: u and v), K = 0 takes it from b.
+template <int K>
+void ldlt_solve_block_k(const Ldlt& f, const Block& b, Block* x) {
   const SpMat& l = f.matrixL().nestedExpression();
   const Eigen::VectorXd& d = f.vectorD();
-  const int n = int(b.rows()), k = int(b.cols());
+  const int n = int(b.rows()), k = K > 0 ? K : int(b.cols());
   Block y = f.permutationP() * b;
   double* yd = y.data();  // row-major: the k values of one row are contiguous
   const int* outer = l.outerIndexPtr();
@@ -92,6 +94,13 @@ void ldlt_solve_block(const Ldlt& f, const Block& b, Block* x) {
     }
   }
   *x = f.permutationPinv() * y;
+}
+
+void ldlt_solve_block(const Ldlt& f, const Block& b, Block* x) {
+  if (b.cols() == 2)
+    ldlt_solve_block_k<2>(f, b, x);
+  else
+    ldlt_solve_block_k<0>(f, b, x);
 }
 
 // out = A * in for a row-major sparse A and row-major blocks.
@@ -265,47 +274,58 @@ int gmres_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Bloc
   return apps;
 }
 
-// Summed directed weights W_ij per vertex i, neighbours sorted by id (CSR).
+// Summed directed weights W_ij per vertex i, neighbours sorted by id (CSR). The pattern is built
+// once; every reweighting iteration only refills the weights through the corner -> entry map.
 struct Neighbours {
   std::vector<int> begin, vertex;
+  std::vector<int> slot;  // CSR entry of corner weight w[f][k], at 6 f + k
+  std::vector<int> mate;  // entry of (j, i) for entry (i, j), -1 if absent
   std::vector<double> weight;
-  double find(int i, int j) const {
-    const auto first = vertex.begin() + begin[i], last = vertex.begin() + begin[i + 1];
-    const auto it = std::lower_bound(first, last, j);
-    return it != last && *it == j ? weight[it - vertex.begin()] : 0.0;
+  double transposed(int q) const { return mate[q] >= 0 ? weight[mate[q]] : 0.0; }
+  void refill(const CornerWeights& w) {
+    weight.assign(vertex.size(), 0.0);
+    for (size_t f = 0; f < w.size(); ++f)
+      for (int k = 0; k < 6; ++k) weight[slot[6 * f + k]] += w[f][k];
   }
 };
 
-Neighbours neighbours(const CutMesh& m, const CornerWeights& w) {
+Neighbours neighbours(const CutMesh& m) {
   const int nv = int(m.V.size());
   std::vector<int> raw_begin(nv + 1, 0);
   for (const auto& f : m.F)
     for (int v : f) raw_begin[v + 1] += 2;
   std::partial_sum(raw_begin.begin(), raw_begin.end(), raw_begin.begin());
-  std::vector<std::pair<int, double>> raw(raw_begin[nv]);
+  std::vector<std::pair<int, int>> raw(raw_begin[nv]);  // (neighbour, corner weight index)
   std::vector<int> fill(raw_begin.begin(), raw_begin.end() - 1);
   for (size_t f = 0; f < m.F.size(); ++f)
     for (int c = 0; c < 3; ++c) {
       const int i = m.F[f][c];
-      raw[fill[i]++] = {m.F[f][(c + 1) % 3], w[f][2 * c]};
-      raw[fill[i]++] = {m.F[f][(c + 2) % 3], w[f][2 * c + 1]};
+      raw[fill[i]++] = {m.F[f][(c + 1) % 3], int(6 * f + 2 * c)};
+      raw[fill[i]++] = {m.F[f][(c + 2) % 3], int(6 * f + 2 * c + 1)};
     }
   Neighbours nb;
   nb.begin.assign(nv + 1, 0);
+  nb.slot.assign(6 * m.F.size(), 0);
   nb.vertex.reserve(raw.size() / 2 + nv);
-  nb.weight.reserve(raw.size() / 2 + nv);
   for (int i = 0; i < nv; ++i) {
     auto first = raw.begin() + raw_begin[i], last = raw.begin() + raw_begin[i + 1];
-    std::sort(first, last, [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::sort(first, last);
     for (auto it = first; it != last; ++it) {
-      if (!nb.vertex.empty() && int(nb.vertex.size()) > nb.begin[i] &&
-          nb.vertex.back() == it->first)
-        nb.weight.back() += it->second;
-      else
-        nb.vertex.push_back(it->first), nb.weight.push_back(it->second);
+      if (!(int(nb.vertex.size()) > nb.begin[i] && nb.vertex.back() == it->first))
+        nb.vertex.push_back(it->first);
+      nb.slot[it->second] = int(nb.vertex.size()) - 1;
     }
     nb.begin[i + 1] = int(nb.vertex.size());
   }
+  nb.mate.assign(nb.vertex.size(), -1);
+  for (int i = 0; i < nv; ++i)
+    for (int q = nb.begin[i]; q < nb.begin[i + 1]; ++q) {
+      const int j = nb.vertex[q];
+      const auto first = nb.vertex.begin() + nb.begin[j],
+                 last = nb.vertex.begin() + nb.begin[j + 1];
+      const auto it = std::lower_bound(first, last, i);
+      if (it != last && *it == i) nb.mate[q] = int(it - nb.vertex.begin());
+    }
   return nb;
 }
 
@@ -390,7 +410,6 @@ Status parameterize(const CutMesh& mesh,
 
   CornerWeights w = base_weights(mesh, options.weights);
   std::vector<std::vector<Eigen::Vector2d>> best;
-  double best_stretch = std::numeric_limits<double>::infinity();
   int best_flips = std::numeric_limits<int>::max();
   // The sparsity pattern is the same in every reweighting iteration: order and analyze it once.
   Ldlt ldlt;
@@ -400,11 +419,12 @@ Status parameterize(const CutMesh& mesh,
     ldlt.factorize(m);
     return ldlt.info() == Eigen::Success;
   };
+  Neighbours nb = neighbours(mesh);
   for (int iter = 0; iter <= options.stretch_iterations; ++iter) {
     // Rows of free vertices: sum_j W_ij (u_i - u_j) = 0, fixed neighbours to the right-hand side.
     // The symmetrized matrix S (weights (W_ij + W_ji)/2) has the same pattern; it is the system
     // itself for Tutte and the preconditioner for mean value weights.
-    const Neighbours nb = neighbours(mesh, w);
+    nb.refill(w);
     Block rhs = Block::Zero(n, 2 * tiers);
     std::vector<int> outer(n + 1, 0), inner;
     std::vector<double> aval, sval;
@@ -419,7 +439,7 @@ Status parameterize(const CutMesh& mesh,
       bool diag_done = false;
       for (int q = nb.begin[i]; q < nb.begin[i + 1]; ++q) {
         const int j = nb.vertex[q], rj = row[j];
-        const double wij = nb.weight[q], sij = 0.5 * (wij + nb.find(j, i));
+        const double wij = nb.weight[q], sij = 0.5 * (wij + nb.transposed(q));
         adiag += wij;
         sdiag += sij;
         if (rj < 0) {
@@ -446,6 +466,10 @@ Status parameterize(const CutMesh& mesh,
       outer[ri + 1] = int(inner.size());
     }
     Block x(n, 2 * tiers);
+    const double tol = std::max(options.tolerance, iter < options.stretch_iterations
+                                                       ? options.intermediate_tolerance
+                                                   : iter > 0 ? options.reweighted_tolerance
+                                                              : 0.0);
     if (n > 0) {
       RowMat a;
       fill_compressed(n, outer, inner, aval, &a);
@@ -472,7 +496,7 @@ Status parameterize(const CutMesh& mesh,
         case ParamOptions::Solver::kBiCGSTABILUT: {
           const SpMat ac = a;
           Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> bi;
-          bi.setTolerance(options.tolerance);
+          bi.setTolerance(tol);
           bi.compute(ac);
           if (bi.info() != Eigen::Success)
             return Status(StatusCode::kInternal, "parameterize: ILUT failed");
@@ -490,8 +514,8 @@ Status parameterize(const CutMesh& mesh,
                           "parameterize: preconditioner factorization failed");
           ldlt_solve_block(ldlt, rhs, &x);
           stats->iterations += solver == ParamOptions::Solver::kGMRESLDLT
-                                   ? gmres_block(a, ldlt, rhs, options.tolerance, &x)
-                                   : bicgstab_block(a, ldlt, rhs, options.tolerance, &x);
+                                   ? gmres_block(a, ldlt, rhs, tol, &x)
+                                   : bicgstab_block(a, ldlt, rhs, tol, &x);
         }
       }
       if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");
@@ -508,10 +532,9 @@ Status parameterize(const CutMesh& mesh,
       flips += fl, zeros += z;
     }
     const double stretch = l2_stretch(mesh, (*uv)[0]);
-    if (iter == 0 || flips < best_flips || (flips == best_flips && stretch < best_stretch)) {
+    if (flips <= best_flips) {
       best = *uv;
       best_flips = flips;
-      best_stretch = stretch;
       stats->flipped = flips;
       stats->zero_area = zeros;
       stats->stretch_l2 = stretch;

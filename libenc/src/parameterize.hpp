@@ -26,7 +26,15 @@ struct ParamOptions {
     kLDLT
   } solver = Solver::kAuto;
   int stretch_iterations = 0;  // Yoshizawa-Belyaev-Seidel reweighting w_ij /= sigma(v_j)
-  double tolerance = 1e-10;    // relative residual of the iterative solvers
+  // Relative residuals of the iterative solvers. `tolerance`: a returned plain map (its long limbs
+  // are squeezed exponentially towards the cut tips: 1e-8 already flips faces there on Samba).
+  // `reweighted_tolerance`: a returned reweighted map (spread out; 1e-8 moves no vertex by more
+  // than ~1e-3 grid units against 1e-10). `intermediate_tolerance`: maps that only feed the next
+  // reweighting (1e-6: ~1e-3 grid units in the result; 1e-4 moved vertices by ~0.1 and breaks the
+  // first reweighting on Samba).
+  double tolerance = 1e-10;
+  double reweighted_tolerance = 1e-8;
+  double intermediate_tolerance = 1e-6;
 };
 
 struct ParamStats {
@@ -39,6 +47,9 @@ struct ParamStats {
 // Solves for every vertex's square position, once per tier: `boundary[t]` fixes (vertex, uv in grid
 // units) for tier t, every tier fixing the same vertex set; the matrix is factored once and the
 // tiers (u and v) are right-hand sides. Vertices in no face are placed at the origin. uv[t][v] out.
+// The returned map is the last reweighting iterate, unless an earlier one has fewer flipped faces
+// (a fixed choice: picking the least-stretch iterate switches between iterates from frame to frame
+// and made consecutive geometry images jump).
 Status parameterize(const CutMesh& mesh,
                     const std::vector<std::vector<std::pair<int, Eigen::Vector2d>>>& boundary,
                     const ParamOptions& options, std::vector<std::vector<Eigen::Vector2d>>* uv,

@@ -174,6 +174,57 @@ TEST(Parameterize, SolversAgreeWithoutFlips) {
   for (const auto& [v, p] : d.boundary[0]) EXPECT_EQ(uv[0][v], p);
 }
 
+// The returned map is the last reweighting iterate, not the least-stretch one: the stretch of
+// the returned map is not monotone in the iteration count (with all tolerances tight, the K-th
+// iterate of any run is the map returned for K iterations). Picking the minimum switched between
+// iterates from frame to frame and made consecutive geometry images jump.
+TEST(Parameterize, ReturnsTheLastIterate) {
+  TriMesh m = icosphere(4);
+  add_protrusions(&m);
+  const Disk d = make_disk(m, 65);
+  std::vector<double> stretch;
+  for (int k = 0; k <= 10; ++k) {
+    ParamOptions o;
+    o.stretch_iterations = k;
+    o.reweighted_tolerance = o.intermediate_tolerance = o.tolerance;
+    std::vector<std::vector<Eigen::Vector2d>> uv;
+    ParamStats st;
+    ASSERT_TRUE(parameterize(d.cut.mesh, d.boundary, o, &uv, &st).is_ok());
+    EXPECT_EQ(st.flipped, 0);
+    EXPECT_EQ(st.solves, k + 1);
+    EXPECT_DOUBLE_EQ(st.stretch_l2, l2_stretch(d.cut.mesh, uv[0]));
+    stretch.push_back(st.stretch_l2);
+  }
+  EXPECT_LT(stretch[1], stretch[0]);
+  bool increases = false;
+  for (size_t k = 1; k < stretch.size(); ++k) increases |= stretch[k] > stretch[k - 1] * (1 + 1e-9);
+  EXPECT_TRUE(increases) << "stretch never grows with more iterations: the test shows nothing";
+}
+
+// The loose tolerances of the maps that only feed the reweighting leave the result where the
+// tight ones put it (well below a grid unit, no flips).
+TEST(Parameterize, LooseIntermediateSolvesKeepTheMap) {
+  TriMesh m = icosphere(4);
+  add_protrusions(&m);
+  const Disk d = make_disk(m, 65);
+  ParamOptions loose;
+  loose.stretch_iterations = 3;
+  ParamOptions tight = loose;
+  tight.reweighted_tolerance = tight.intermediate_tolerance = 1e-10;
+  std::vector<std::vector<Eigen::Vector2d>> a, b;
+  ParamStats sa, sb;
+  ASSERT_TRUE(parameterize(d.cut.mesh, d.boundary, loose, &a, &sa).is_ok());
+  ASSERT_TRUE(parameterize(d.cut.mesh, d.boundary, tight, &b, &sb).is_ok());
+  EXPECT_EQ(sa.flipped, 0);
+  EXPECT_LT(sa.iterations, sb.iterations);
+  double err = 0;
+  for (size_t v = 0; v < a[0].size(); ++v) err = std::max(err, (a[0][v] - b[0][v]).norm());
+  EXPECT_LT(err, 1e-2);  // 1e-4 for the intermediate maps: 0.12
+  EXPECT_NEAR(sa.stretch_l2, sb.stretch_l2, 1e-3 * sb.stretch_l2);
+  std::cout << "3 reweightings: " << sa.iterations << " vs " << sb.iterations
+            << " GMRES steps, max |duv| " << err << " grid units\n";
+}
+
 // Timing of the candidate solvers on a ~10k-vertex disk (printed; the budget is checked by eye
 // and reported, not asserted, since the machine is shared).
 TEST(Parameterize, SolverTimings10k) {

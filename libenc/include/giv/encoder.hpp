@@ -51,8 +51,10 @@ struct EncoderOptions {
   bool temporal = true;   // false = baseline: fresh cut and layout every frame (GIS baseline)
   // Stretch-reducing reweighting of the mean value map (Yoshizawa et al.), 0..64 solves. Without it
   // limbs cut along their length are squeezed exponentially towards the cut tips (Samba, N = 128,
-  // lossless: Hausdorff 6.1% of the diagonal with 0, 0.6-0.9% with 8).
-  int stretch_iterations = 8;
+  // lossless: Hausdorff 6.1% of the diagonal with 0, 0.6-0.9% with 8). The last iterate is used:
+  // on Samba the stretch is lowest after 3-4 reweightings and grows after; 3 gave the lowest
+  // Hausdorff (first 30 frames, unquantized: 0.80% vs 0.99% with 2 and 0.83% with 8).
+  int stretch_iterations = 3;
   bool largest_component = false;  // keep only the largest component of each frame
   uint32_t fps_num = 30, fps_den = 1;
   int threads = 2;                // 1: everything on the caller's thread; >= 2: a worker thread
