@@ -168,6 +168,9 @@ int cmd_encode(int argc, char** argv) {
                 sum.frames ? double(tb) / sum.frames : 0.0);
   }
   std::printf("  %.1f s, %.2f frames/s\n", secs, secs > 0 ? sum.frames / secs : 0.0);
+  if (sum.charts_ahead > 0)
+    std::printf("  %d frames charted ahead on a second thread (%d redone after a layout change)\n",
+                sum.charts_ahead, sum.charts_ahead_redone);
   return kExitOk;
 }
 

@@ -1,7 +1,8 @@
 // The GIV encoder pipeline: validate -> cut graph -> chart -> segment buffering -> quantization ->
 // H.264 per tier -> container. With threads >= 2 the caller's thread builds cut graphs while a
-// worker charts, quantizes, codes and writes (each stage stays sequential, so output is
-// deterministic).
+// worker charts, quantizes, codes and writes; when two frames wait, a helper charts the second
+// ahead with the allocation the first starts from, used only if the first keeps it (each stage
+// stays sequential in effect, so output is deterministic).
 // Until the cut-graph builder and chart land in the tree this file compiles to nothing.
 #include "giv/encoder.hpp"
 
@@ -102,6 +103,21 @@ struct Job {
   FrameStats stats;
 };
 
+bool same_allocation(const enc::BoundaryAllocation& a, const enc::BoundaryAllocation& b) {
+  return a.structure_key == b.structure_key && a.walk == b.walk && a.intervals == b.intervals;
+}
+
+// The first chart_frame call of a frame: a pure function of the frame and of the allocation
+// passed in, so it can be computed ahead (on another thread) and used if the allocation the
+// sequential order would pass turns out to be the same.
+struct FirstChart {
+  bool reuse = false;
+  enc::BoundaryAllocation used;  // the allocation passed in (when reuse)
+  Status status;
+  enc::ChartResult chart;
+  double seconds = 0;
+};
+
 }  // namespace
 
 struct Encoder::Impl {
@@ -132,7 +148,7 @@ struct Encoder::Impl {
   std::thread worker;
   std::mutex mu;
   std::condition_variable cv;
-  std::deque<Job> queue;  // at most one waiting job: memory stays bounded
+  std::deque<Job> queue;  // at most two waiting jobs: memory stays bounded
   bool closing = false;
   Status error;  // first failure (sticky)
   bool finished = false;
@@ -156,17 +172,42 @@ struct Encoder::Impl {
   void start_worker() {
     worker = std::thread([this] {
       for (;;) {
-        Job job;
+        std::vector<Job> jobs;  // one frame, or two consecutive ones
         {
           std::unique_lock<std::mutex> l(mu);
           cv.wait(l, [this] { return closing || !queue.empty(); });
           if (queue.empty()) return;
-          job = std::move(queue.front());
-          queue.pop_front();
+          while (!queue.empty() && jobs.size() < 2) {
+            jobs.push_back(std::move(queue.front()));
+            queue.pop_front();
+          }
           cv.notify_all();
           if (!error.is_ok()) continue;  // drop work after a failure
         }
-        const Status s = chart_stage(std::move(job));
+        Status s;
+        if (jobs.size() == 1) {
+          FirstChart first = first_chart(jobs[0], reuse_decision(jobs[0]), allocation);
+          s = chart_stage(std::move(jobs[0]), std::move(first));
+        } else {
+          // Frame t+1 is charted ahead with the allocation frame t starts from (the one it keeps
+          // unless its layout changes), while this thread charts and commits frame t.
+          FirstChart ahead;
+          const bool ahead_reuse = reuse_decision(jobs[1]);
+          const enc::BoundaryAllocation ahead_alloc = allocation;
+          std::thread helper([&] { ahead = first_chart(jobs[1], ahead_reuse, ahead_alloc); });
+          FirstChart first = first_chart(jobs[0], reuse_decision(jobs[0]), allocation);
+          s = chart_stage(std::move(jobs[0]), std::move(first));
+          helper.join();
+          if (s.is_ok()) {
+            const bool reuse = reuse_decision(jobs[1]);
+            ++summary.charts_ahead;
+            if (reuse != ahead.reuse || (reuse && !same_allocation(allocation, ahead.used))) {
+              ahead = first_chart(jobs[1], reuse, allocation);  // frame t changed the layout
+              ++summary.charts_ahead_redone;
+            }
+            s = chart_stage(std::move(jobs[1]), std::move(ahead));
+          }
+        }
         if (!s.is_ok()) set_error(s);
       }
     });
@@ -182,23 +223,41 @@ struct Encoder::Impl {
     worker.join();
   }
 
+  bool reuse_decision(const Job& job) const {
+    return opt.temporal && have_allocation && allocation.structure_key == job.cut.structure_key;
+  }
+
+  FirstChart first_chart(const Job& job, bool reuse, const enc::BoundaryAllocation& alloc) const {
+    const Clock::time_point t0 = Clock::now();
+    FirstChart f;
+    f.reuse = reuse;
+    if (reuse) f.used = alloc;
+    f.status =
+        enc::chart_frame(job.mesh, job.cut, chart_options, reuse ? &f.used : nullptr, &f.chart);
+    f.seconds = since(t0);
+    return f;
+  }
+
   Status submit(Job job) {
-    if (!worker.joinable()) return chart_stage(std::move(job));
+    if (!worker.joinable()) {
+      FirstChart first = first_chart(job, reuse_decision(job), allocation);
+      return chart_stage(std::move(job), std::move(first));
+    }
     std::unique_lock<std::mutex> l(mu);
-    cv.wait(l, [this] { return queue.empty() || !error.is_ok(); });
+    cv.wait(l, [this] { return queue.size() < 2 || !error.is_ok(); });
     if (!error.is_ok()) return error;
     queue.push_back(std::move(job));
     cv.notify_all();
     return Status::ok();
   }
 
-  Status chart_stage(Job job) {
+  // `first` is the frame's first chart_frame call, made with the allocation this (sequential)
+  // point passes: the rest of the stage is the same whoever computed it.
+  Status chart_stage(Job job, FirstChart first) {
     const Clock::time_point t0 = Clock::now();
-    enc::ChartResult chart;
-    const bool reuse =
-        opt.temporal && have_allocation && allocation.structure_key == job.cut.structure_key;
-    Status cs =
-        enc::chart_frame(job.mesh, job.cut, chart_options, reuse ? &allocation : nullptr, &chart);
+    const bool reuse = first.reuse;
+    Status cs = std::move(first.status);
+    enc::ChartResult chart = std::move(first.chart);
     if (!cs.is_ok() && reuse) {
       // The previous frame's interval allocation may not fit this frame: start a fresh layout.
       chart = enc::ChartResult();
@@ -236,7 +295,7 @@ struct Encoder::Impl {
       allocation = chart.allocation;
       have_allocation = true;
     }
-    job.stats.seconds_chart = since(t0);
+    job.stats.seconds_chart = first.seconds + since(t0);
     job.stats.stretch = chart.stats.stretch_l2;
     job.stats.temporal_mse_8bit = prev_tier0 ? temporal_mse_8bit(chart.images[0], *prev_tier0) : -1;
     prev_tier0 = chart.images[0];
@@ -521,4 +580,3 @@ const EncoderSummary& Encoder::summary() const {
 }
 
 }  // namespace giv
-

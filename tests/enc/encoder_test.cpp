@@ -7,8 +7,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <random>
 
 #include "feature_test_meshes.hpp"
@@ -179,6 +181,49 @@ TEST(Encoder, Deterministic) {
   EXPECT_TRUE(a.stats[0].new_layout);
   EXPECT_LT(a.stats[0].temporal_mse_8bit, 0);
   EXPECT_GE(a.stats[1].temporal_mse_8bit, 0);
+}
+
+// With two frames waiting, the worker charts the second one ahead on a helper thread. The
+// progress callback of frame 0 (worker thread) holds the worker until frames 1 and 2 are queued,
+// so they are taken as a pair; the file must not change.
+TEST(Encoder, ChartingAheadKeepsTheBytes) {
+  EncoderOptions o = small_options();
+  o.threads = 1;
+  const Encoded serial = encode(o, 6);
+  ASSERT_FALSE(serial.bytes.empty());
+  EXPECT_EQ(serial.summary.charts_ahead, 0);
+
+  o.threads = 2;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool queued = false;
+  std::vector<FrameStats> stats;
+  o.progress = [&](const FrameStats& s) {
+    std::unique_lock<std::mutex> l(mu);
+    stats.push_back(s);
+    if (s.frame == 0) cv.wait(l, [&] { return queued; });
+  };
+  std::vector<uint8_t> bytes;
+  auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+  ASSERT_TRUE(enc.is_ok()) << enc.status().message();
+  for (int t = 0; t < 6; ++t) {
+    const Status s = enc.value()->add_frame(synthetic_frame(t), "synthetic_" + std::to_string(t));
+    ASSERT_TRUE(s.is_ok()) << s.message();
+    if (t == 2) {
+      std::lock_guard<std::mutex> l(mu);
+      queued = true;
+      cv.notify_all();
+    }
+  }
+  ASSERT_TRUE(enc.value()->finish().is_ok());
+  EXPECT_EQ(bytes, serial.bytes);
+  EXPECT_GE(enc.value()->summary().charts_ahead, 1);
+  ASSERT_EQ(stats.size(), 6u);
+  for (int t = 0; t < 6; ++t) {
+    EXPECT_EQ(stats[t].frame, t);
+    EXPECT_EQ(stats[t].temporal_mse_8bit, serial.stats[t].temporal_mse_8bit);
+    EXPECT_EQ(stats[t].new_layout, serial.stats[t].new_layout);
+  }
 }
 
 TEST(Encoder, LargestComponentOptionDropsTheRest) {

@@ -74,6 +74,9 @@ struct EncoderSummary {
   uint64_t total_bytes = 0;          // whole file
   double seconds = 0;                // wall time from create() to finish()
   double seconds_features = 0, seconds_chart = 0, seconds_video = 0;  // summed per stage
+  // threads >= 2: frames charted ahead on a helper thread, and how many of those had to be
+  // charted again because the frame before them changed the boundary allocation.
+  int charts_ahead = 0, charts_ahead_redone = 0;
 };
 
 class Encoder {
