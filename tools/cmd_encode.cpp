@@ -38,8 +38,8 @@ const char kHelp[] =
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
     "  --fps N                frame rate, 1..1000 (default 30)\n"
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
-    "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 8;\n"
-    "                         0 is ~2x faster but squeezes long limbs into a few samples)\n"
+    "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 3;\n"
+    "                         0 is faster but squeezes long limbs into a few samples)\n"
     "  --preset NAME          x264 preset, ultrafast..veryslow (default medium)\n"
     "  -h, --help             this help\n"
     "\n"
@@ -168,6 +168,9 @@ int cmd_encode(int argc, char** argv) {
                 sum.frames ? double(tb) / sum.frames : 0.0);
   }
   std::printf("  %.1f s, %.2f frames/s\n", secs, secs > 0 ? sum.frames / secs : 0.0);
+  if (sum.charts_ahead > 0)
+    std::printf("  %d frames charted ahead on a second thread (%d redone after a layout change)\n",
+                sum.charts_ahead, sum.charts_ahead_redone);
   return kExitOk;
 }
 
