@@ -65,6 +65,10 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
 // with a fresh allocation.
 constexpr double kStretchJump = 2.0;
 
+// B-frames per run in every tier's H.264 (access units are written in decode order with their
+// presentation frame; spec/video.md).
+constexpr int kBFrames = 3;
+
 // Mean squared difference of two same-size images per coordinate, in units of 1/255 of the larger
 // bounding-box side of the two.
 double temporal_mse_8bit(const enc::GeometryImage& a, const enc::GeometryImage& b) {
@@ -338,6 +342,8 @@ struct Encoder::Impl {
     h.fps_num = int(opt.fps_num);
     h.fps_den = int(opt.fps_den);
     h.threads = 1;
+    h.b_frames = kBFrames;
+    seg.frame_of_au.resize(opt.tiers.size());
     for (size_t t = 0; t < opt.tiers.size(); ++t) {
       const int n = opt.tiers[t];
       std::vector<enc::PlanarImage> planes(static_cast<size_t>(frames));
@@ -357,6 +363,7 @@ struct Encoder::Impl {
       std::vector<enc::AccessUnit> aus;
       GIV_RETURN_IF_ERROR(enc::encode_gop(h, ptrs, &aus));
       for (auto& au : aus) {
+        seg.frame_of_au[t].push_back(uint32_t(au.frame));
         seg.idr[t].push_back(au.idr ? 1 : 0);
         seg.access_units[t].push_back(std::move(au.bytes));
       }
@@ -521,4 +528,3 @@ const EncoderSummary& Encoder::summary() const {
 }
 
 }  // namespace giv
-

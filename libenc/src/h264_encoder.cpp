@@ -111,6 +111,8 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
   }
   if (o.fps_num <= 0 || o.fps_den <= 0)
     return Status(StatusCode::kInvalidArgument, "h264: bad fps");
+  if (o.b_frames < 0 || o.b_frames > 16)
+    return Status(StatusCode::kInvalidArgument, "h264: b_frames must be in [0, 16]");
   const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
   if (!codec) return Status(StatusCode::kUnsupported, "h264: libavcodec has no libx264 encoder");
 
@@ -126,7 +128,7 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
   c->pix_fmt = o.bit_depth == 10 ? AV_PIX_FMT_YUV444P10LE : AV_PIX_FMT_YUV444P;
   c->time_base = AVRational{o.fps_den, o.fps_num};
   c->framerate = AVRational{o.fps_num, o.fps_den};
-  c->max_b_frames = 0;
+  c->max_b_frames = std::max(0, o.b_frames);
   c->gop_size = 1 << 30;  // one IDR at the start; later ones only when forced
   c->keyint_min = 1;
   c->thread_count = std::max(1, o.threads);
@@ -223,12 +225,16 @@ Status encode_gop(const H264Options& options, const std::vector<const PlanarImag
                                                " access units for " +
                                                std::to_string(images.size()) + " pictures");
   }
-  for (size_t i = 0; i < out->size(); ++i) {
-    if ((*out)[i].frame != int64_t(i)) {
-      return Status(StatusCode::kCodecError, "h264: access units out of order");
+  std::vector<char> seen(out->size(), 0);
+  for (const AccessUnit& au : *out) {
+    if (au.frame < 0 || au.frame >= int64_t(out->size()) || seen[size_t(au.frame)]) {
+      return Status(StatusCode::kCodecError, "h264: access unit frames are not a permutation");
     }
+    seen[size_t(au.frame)] = 1;
   }
-  if (!(*out)[0].idr) return Status(StatusCode::kCodecError, "h264: first access unit is no IDR");
+  if (!(*out)[0].idr || (*out)[0].frame != 0) {
+    return Status(StatusCode::kCodecError, "h264: first access unit is not the IDR of picture 0");
+  }
   return Status::ok();
 }
 

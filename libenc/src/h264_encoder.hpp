@@ -1,7 +1,8 @@
 // H.264 4:4:4 encoding of geometry images through libavcodec + libx264.
 // X, Y, Z go straight into the Y, Cb, Cr planes (never RGB: ffmpeg would convert it lossily).
-// One H264Encoder codes one closed GOP: the first frame is an IDR carrying SPS/PPS, there are no
-// B-frames (decode order = presentation order) and every output access unit is Annex B. The GIV
+// One H264Encoder codes one closed GOP: the first frame is an IDR carrying SPS/PPS and every output
+// access unit is Annex B. With b_frames > 0 access units come out in decode order, which then
+// differs from presentation order (AccessUnit::frame tells which picture each one codes). The GIV
 // encoder creates one instance per segment and tier, so every segment decodes on its own.
 #ifndef GIV_ENC_H264_ENCODER_HPP
 #define GIV_ENC_H264_ENCODER_HPP
@@ -26,7 +27,11 @@ struct H264Options {
   bool lossless = false;  // overrides rate: qp 0
   std::string preset = "medium";
   int fps_num = 30, fps_den = 1;
-  int threads = 1;        // x264 threads; a fixed count keeps output deterministic
+  int threads = 1;  // x264 threads; a fixed count keeps output deterministic
+  // Consecutive B-frames x264 may use (0: decode order = presentation order). Geometry images
+  // of a 3D video change smoothly, so bi-prediction pays: 3 saved ~7% at equal Hausdorff
+  // distance on Samba (qp 30-38).
+  int b_frames = 0;
   bool strip_sei = true;  // drop SEI NAL units (x264's option banner): not needed for decoding
 };
 
@@ -66,8 +71,9 @@ class H264Encoder {
   std::unique_ptr<Impl> impl_;
 };
 
-// Codes a whole closed GOP: exactly images.size() access units in presentation order, the first an
-// IDR. The convenience path used by the GIV encoder per segment and tier.
+// Codes a whole closed GOP: exactly images.size() access units in decode order, the first an IDR
+// coding picture 0; their `frame` fields are a permutation of 0..images.size()-1 (the identity
+// when options.b_frames == 0). The convenience path used by the GIV encoder per segment and tier.
 Status encode_gop(const H264Options& options, const std::vector<const PlanarImage*>& images,
                   std::vector<AccessUnit>* out);
 

@@ -73,6 +73,11 @@ TEST(H264Encoder, RejectsBadOptions) {
   o.qp = 20;
   o.preset = "no-such-preset";
   EXPECT_FALSE(H264Encoder::create(o).is_ok());
+  o.preset = "medium";
+  o.b_frames = -1;
+  EXPECT_EQ(H264Encoder::create(o).status().code(), StatusCode::kInvalidArgument);
+  o.b_frames = 17;
+  EXPECT_EQ(H264Encoder::create(o).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(H264Encoder, GopStructureAndForcedIdr) {
@@ -267,6 +272,48 @@ TEST(H264Encoder, LossyQpEqualQualityAcrossPlanes) {
   EXPECT_GT(lo, 0.0);  // lossy at qp 20
   EXPECT_LT(hi, 8.0) << "MSE in LSB^2 (10-bit)";
   EXPECT_LT(hi / lo, 1.6) << mse[0] << " " << mse[1] << " " << mse[2];
+}
+
+// With B-frames the access units come out in decode order: their frames are a permutation of the
+// pictures, not the identity, and the adapter still returns every picture in presentation order
+// (each decoded picture is far closer to its own source than to its neighbours').
+TEST(H264Encoder, BFramesReorderAndDecodeInPresentationOrder) {
+  H264Options o;
+  o.width = o.height = 32;
+  o.qp = 24;
+  o.b_frames = 3;
+  std::vector<PlanarImage> ims;
+  for (int t = 0; t < 12; ++t) ims.push_back(make_image(32, 32, 10, t, 31));
+  std::vector<const PlanarImage*> ptrs;
+  for (auto& im : ims) ptrs.push_back(&im);
+  std::vector<AccessUnit> aus;
+  const Status s = encode_gop(o, ptrs, &aus);
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  ASSERT_EQ(aus.size(), ims.size());
+  EXPECT_EQ(aus[0].frame, 0);
+  EXPECT_TRUE(aus[0].idr);
+  std::vector<int> seen(ims.size(), 0);
+  int reordered = 0;
+  for (size_t i = 0; i < aus.size(); ++i) {
+    ASSERT_GE(aus[i].frame, 0);
+    ASSERT_LT(aus[i].frame, int64_t(ims.size()));
+    ++seen[size_t(aus[i].frame)];
+    reordered += aus[i].frame != int64_t(i);
+  }
+  for (int c : seen) EXPECT_EQ(c, 1);
+  EXPECT_GT(reordered, 0) << "x264 used no B-frame";
+  const auto dec = decode_all(aus, 10);
+  ASSERT_EQ(dec.size(), ims.size());
+  for (size_t t = 0; t < ims.size(); ++t) {
+    const double own = plane_mse(ims[t], dec[t], 0);
+    EXPECT_LT(own, 8.0) << t;
+    if (t > 0) {
+      EXPECT_LT(4 * own, plane_mse(ims[t - 1], dec[t], 0)) << t;
+    }
+    if (t + 1 < ims.size()) {
+      EXPECT_LT(4 * own, plane_mse(ims[t + 1], dec[t], 0)) << t;
+    }
+  }
 }
 
 TEST(H264Encoder, EverySegmentDecodesAlone) {
