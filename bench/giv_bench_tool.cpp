@@ -82,7 +82,7 @@ int cmd_encode(int argc, char** argv) {
   o.temporal = !flag(argc, argv, "--no-temporal");
   o.largest_component = flag(argc, argv, "--largest-component");
   o.threads = std::atoi(arg(argc, argv, "--threads", "2"));
-  o.preset = arg(argc, argv, "--preset", "medium");
+  o.preset = arg(argc, argv, "--preset", o.preset.c_str());
   o.frame_count_hint = static_cast<uint32_t>(files.size());
   std::mutex mu;
   std::vector<giv::FrameStats> stats;

@@ -40,7 +40,7 @@ const char kHelp[] =
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
     "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 8;\n"
     "                         0 is ~2x faster but squeezes long limbs into a few samples)\n"
-    "  --preset NAME          x264 preset, ultrafast..veryslow (default medium)\n"
+    "  --preset NAME          x264 preset, ultrafast..veryslow (default veryslow)\n"
     "  -h, --help             this help\n"
     "\n"
     "A progress bar with frames/s and ETA is drawn on a terminal (plain lines otherwise); the\n"

@@ -55,10 +55,12 @@ struct EncoderOptions {
   int stretch_iterations = 8;
   bool largest_component = false;  // keep only the largest component of each frame
   uint32_t fps_num = 30, fps_den = 1;
-  int threads = 2;                // 1: everything on the caller's thread; >= 2: a worker thread
-                                  // charts and codes frame t while the caller's thread builds the
-                                  // cut graph of frame t+1. x264 always runs single-threaded.
-  std::string preset = "medium";  // x264 preset
+  int threads = 2;  // 1: everything on the caller's thread; >= 2: a worker thread
+                    // charts and codes frame t while the caller's thread builds the
+                    // cut graph of frame t+1. x264 always runs single-threaded.
+  // x264 preset. veryslow: -9% bytes at equal Hausdorff distance against medium on Samba (128 tier,
+  // qp 30-38), for ~6 ms more x264 CPU per frame (charting costs ~0.65 s per frame).
+  std::string preset = "veryslow";
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
