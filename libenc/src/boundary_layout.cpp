@@ -5,6 +5,8 @@
 #include <numeric>
 #include <string>
 
+#include "layout_check.hpp"
+
 namespace giv::enc {
 namespace {
 
@@ -125,6 +127,8 @@ Status check_layout(const fmt::Layout& layout) {
       if (end_a != start_b) return bad("segment end node is not the next start node");
     }
   }
+  for (size_t t = 0; t < layout.tiers.size(); ++t)
+    GIV_RETURN_IF_ERROR(check_tier_topology(layout, t));
   return Status::ok();
 }
 

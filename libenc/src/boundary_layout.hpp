@@ -27,7 +27,9 @@ Status allocate_intervals(const std::vector<double>& path_length,
 fmt::TierLayout make_tier_layout(int grid_size, const std::vector<std::pair<int, bool>>& walk,
                                  const std::vector<uint32_t>& intervals);
 
-// Checks the LAYT validity rules of format.h (tiling, mates, node continuity, ranges).
+// Checks the LAYT validity rules of format.h (tiling, mates, node continuity, ranges) (kInternal),
+// then that every tier decodes to a closed manifold of the layout's genus whatever the samples
+// (check_tier_topology, layout_check.hpp; kInvalidArgument naming the tier: grid too small).
 Status check_layout(const fmt::Layout& layout);
 
 // Perimeter coordinate (grid intervals, any real in [0, 4(n-1)]) -> square point in grid units.

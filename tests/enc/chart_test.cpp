@@ -269,7 +269,13 @@ TEST(Chart, RejectsBadOptions) {
   EXPECT_FALSE(chart_frame(m, cut, o, nullptr, &r).is_ok());
   o.grid_sizes = {2};
   EXPECT_FALSE(chart_frame(m, cut, o, nullptr, &r).is_ok());
-  o.grid_sizes = {3};  // perimeter 8 holds the 2 segments of one slit
+  // Perimeter 8 holds the 2 segments of one slit, but at N = 3 the decoder's clean-up can fold
+  // the whole mesh away (spec/reconstruction.md): the layout check refuses the tier.
+  o.grid_sizes = {3};
+  const Status s = chart_frame(m, cut, o, nullptr, &r);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("layout tier 0 (3x3)"), std::string::npos) << s.message();
+  o.grid_sizes = {4};
   EXPECT_TRUE(chart_frame(m, cut, o, nullptr, &r).is_ok());
 }
 
