@@ -132,6 +132,41 @@ Status check_layout(const fmt::Layout& layout) {
   return Status::ok();
 }
 
+Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, bool>>& walk,
+                         std::vector<std::vector<uint32_t>>* intervals) {
+  const size_t np = layout->paths.size();
+  std::vector<int> multiplicity(np, 0);
+  for (const auto& w : walk) ++multiplicity[size_t(w.first)];
+  for (int m : multiplicity)
+    if (m != 2) return Status::ok();  // open boundaries: not checked
+  for (size_t t = 0; t < layout->tiers.size() && t < intervals->size(); ++t) {
+    std::vector<uint32_t>& iv = (*intervals)[t];
+    std::vector<char> raised(np, 0);
+    int node = -1;
+    Status st = check_tier_topology(*layout, t, &node);
+    for (size_t move = 0; !st.is_ok() && st.code() == StatusCode::kInvalidArgument && move < 2 * np;
+         ++move) {
+      // A 1-interval path at the node at fault, else any 1-interval path.
+      size_t up = np;
+      for (size_t p = 0; p < np && up == np; ++p)
+        if (iv[p] == 1 &&
+            (int(layout->paths[p].start_node) == node || int(layout->paths[p].end_node) == node))
+          up = p;
+      for (size_t p = 0; p < np && up == np; ++p)
+        if (iv[p] == 1) up = p;
+      size_t down = np;
+      for (size_t p = 0; p < np; ++p)
+        if (!raised[p] && p != up && iv[p] >= 2 && (down == np || iv[p] > iv[down])) down = p;
+      if (up == np || down == np) break;
+      ++iv[up], --iv[down], raised[up] = 1;
+      layout->tiers[t] = make_tier_layout(layout->tiers[t].grid_size, walk, iv);
+      st = check_tier_topology(*layout, t, &node);
+    }
+    GIV_RETURN_IF_ERROR(st);
+  }
+  return Status::ok();
+}
+
 Eigen::Vector2d perimeter_point(double s, int n) {
   const double l = n - 1, perimeter = 4 * l;
   if (s >= perimeter) s -= perimeter;

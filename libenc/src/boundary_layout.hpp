@@ -32,6 +32,15 @@ fmt::TierLayout make_tier_layout(int grid_size, const std::vector<std::pair<int,
 // (check_tier_topology, layout_check.hpp; kInvalidArgument naming the tier: grid too small).
 Status check_layout(const fmt::Layout& layout);
 
+// When a tier of a closed layout fails check_tier_topology (layout_check.hpp), moves intervals
+// between paths until it passes: each move gives one more interval to a 1-interval path at the
+// cut node the check names (or to the first 1-interval path) and takes one from the longest path
+// not raised before; at most 2 moves per path per tier. Updates `layout->tiers` and `intervals`
+// ([tier][path], as chart's BoundaryAllocation). Returns the check's status for the first tier
+// that cannot be fixed (refused by name), else ok.
+Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, bool>>& walk,
+                         std::vector<std::vector<uint32_t>>* intervals);
+
 // Perimeter coordinate (grid intervals, any real in [0, 4(n-1)]) -> square point in grid units.
 Eigen::Vector2d perimeter_point(double s, int n);
 

@@ -105,6 +105,7 @@ struct Checker {
   size_t tier;
   WeldMap w;
   uint32_t n = 0, l = 0;
+  mutable int bad_node = -1;  // the cut node named by the last where()
 
   std::string where(uint32_t r) const {
     const uint32_t x = r % n, y = r / n;
@@ -115,8 +116,10 @@ struct Checker {
       if (s < sg.start || s > sg.start + sg.length) continue;
       const auto& p = layout.paths[sg.path];
       const uint32_t c = sg.reversed ? sg.start + sg.length - s : s - sg.start;
-      if (c == 0) return "cut node " + std::to_string(p.start_node) + at;
-      if (c == sg.length) return "cut node " + std::to_string(p.end_node) + at;
+      if (c == 0 || c == sg.length) {
+        bad_node = c == 0 ? p.start_node : p.end_node;
+        return "cut node " + std::to_string(bad_node) + at;
+      }
       return "cut path " + std::to_string(sg.path) + at;
     }
     return "the perimeter sample" + at;
@@ -296,11 +299,14 @@ struct Checker {
 
 }  // namespace
 
-Status check_tier_topology(const fmt::Layout& layout, size_t tier) {
+Status check_tier_topology(const fmt::Layout& layout, size_t tier, int* node) {
+  if (node) *node = -1;
   if (tier >= layout.tiers.size())
     return Status(StatusCode::kInternal, "check_tier_topology: no tier " + std::to_string(tier));
   Checker c{layout, tier, {}};
-  return c.run();
+  const Status st = c.run();
+  if (node && !st.is_ok()) *node = c.bad_node;
+  return st;
 }
 
 }  // namespace giv::enc

@@ -22,7 +22,8 @@ namespace giv::enc {
 //    connected with V - E + F = 2 - 2 * layout.genus.
 // kInvalidArgument naming the tier, its grid size and the offending node or path when it fails
 // (the grid is too small for the cut graph), kInternal if the layout breaks the LAYT rules.
-Status check_tier_topology(const fmt::Layout& layout, size_t tier);
+// `node` (optional) receives the cut node at fault, or -1 when the failure names none.
+Status check_tier_topology(const fmt::Layout& layout, size_t tier, int* node = nullptr);
 
 }  // namespace giv::enc
 

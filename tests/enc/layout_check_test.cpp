@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <numeric>
 #include <random>
@@ -200,6 +201,33 @@ TEST(LayoutCheck, TreesWithTwoIntervalPaths) {
   EXPECT_EQ(check_tier_topology(slit, 0).code(), StatusCode::kInvalidArgument);
 }
 
+// fit_tier_topology repairs an allocation the check refuses (frame 1's parallel paths 3 and 4,
+// 11 -> 12 and 12 -> 11, both at 1 interval on N = 12) and keeps the perimeter tiled; with every
+// path at 1 interval (N = 8) there is nothing to move and the tier is refused by name.
+TEST(LayoutCheck, FitMovesIntervalsUntilTheTierIsSafe) {
+  std::mt19937 rng(9);
+  std::vector<std::vector<uint32_t>> iv = {{2, 2, 2, 1, 1, 2, 2, 2, 1, 1, 1, 2, 1, 2}};
+  fmt::Layout l = performer_layout(1, iv[0], 12);
+  ASSERT_FALSE(check_tier_topology(l, 0).is_ok());
+  EXPECT_GT(bad_random_decodes(l, 100, &rng), 0);
+  Walk walk;
+  for (const auto& sg : l.tiers[0].segments) walk.emplace_back(sg.path, sg.reversed);
+  const Status s = fit_tier_topology(&l, walk, &iv);
+  ASSERT_TRUE(s.is_ok()) << s.message();
+  EXPECT_TRUE(check_layout(l).is_ok());
+  EXPECT_EQ(2 * std::accumulate(iv[0].begin(), iv[0].end(), 0u), 44u);
+  EXPECT_GT(iv[0][3] + iv[0][4], 2u);  // one of the parallel paths got a middle sample
+  EXPECT_EQ(bad_random_decodes(l, 200, &rng), 0);
+
+  iv = {std::vector<uint32_t>(14, 1)};
+  l = performer_layout(0, iv[0], 8);
+  walk.clear();
+  for (const auto& sg : l.tiers[0].segments) walk.emplace_back(sg.path, sg.reversed);
+  const Status refused = fit_tier_topology(&l, walk, &iv);
+  EXPECT_EQ(refused.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("layout tier 0 (8x8)"), std::string::npos);
+}
+
 // End to end on the charting of the fuzz input: the N = 8 tier is refused by name, N = 16 alone is
 // fine. Before the check, chart_frame returned the N = 8 layout and libdec pinched a vertex.
 TEST(LayoutCheck, ChartRefusesTheTierItCannotWeld) {
@@ -226,6 +254,13 @@ TEST(LayoutCheck, ChartRefusesTheTierItCannotWeld) {
   const Status ok = chart_frame(mesh, cut, o, nullptr, &r);
   ASSERT_TRUE(ok.is_ok()) << ok.message();
   EXPECT_TRUE(check_tier_topology(r.layout, 0).is_ok());
+  // N = 12 needs 1-interval paths (22 intervals for 14 paths); fit_tier_topology finds a safe
+  // allocation.
+  o.grid_sizes = {24, 12};
+  const Status small = chart_frame(mesh, cut, o, nullptr, &r);
+  ASSERT_TRUE(small.is_ok()) << small.message();
+  EXPECT_TRUE(check_tier_topology(r.layout, 1).is_ok());
+  EXPECT_GT(std::count(r.allocation.intervals[1].begin(), r.allocation.intervals[1].end(), 1u), 0);
 }
 
 }  // namespace
