@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # CI: builds every fuzz target with clang + libFuzzer + ASan + UBSan (build-fuzz/) and runs each
-# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, runs its seeds
-# plus the same time). Fails on any crash, leak, UB report, timeout or allocation above the limits
-# of fuzz/run.sh. Skips (exit 0, with a message) when clang or libclang-rt-14-dev is missing.
+# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, first replays its
+# seeds, ~1 min under ASan, then fuzzes GIV_FUZZ_ROUNDTRIP_SECONDS, default SECONDS). Fails on any
+# crash, leak, UB report, timeout or allocation above the limits of fuzz/run.sh. Skips (exit 0, with
+# a message) when clang or libclang-rt-14-dev is missing. GIV_FUZZ_ENCODER=OFF leaves out
+# fuzz_roundtrip (it is also left out when libavcodec, x264 or eigen3 is missing).
 #   fuzz/ci.sh [SECONDS]
-# Total: build (~2-3 min cold with the encoder, seconds when warm) + 6 x SECONDS.
+# Total: build (~2-3 min cold with the encoder, seconds when warm) + 6 x SECONDS + the seeds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-25}
@@ -25,10 +27,14 @@ for t in "${targets[@]}"; do
   log="$build/logs/ci_$t.log"
   mkdir -p "$build/logs"
   extra=()
-  # Round trip: its seeds only (deterministic) while fuzz/known_failures/ holds open round-trip
-  # bugs that random inputs hit within minutes; fuzz it for real with fuzz/run.sh.
-  [ "$t" = fuzz_roundtrip ] && extra=(-runs=0)
-  if GIV_FUZZ_NO_BUILD=1 fuzz/run.sh "$t" "$seconds" "${extra[@]}" >"$log" 2>&1; then
+  run_seconds=$seconds
+  if [ "$t" = fuzz_roundtrip ]; then
+    run_seconds=${GIV_FUZZ_ROUNDTRIP_SECONDS:-$seconds}
+    # Its seeds only (deterministic) while fuzz/known_failures/ holds an open round-trip bug that
+    # random inputs would hit within minutes.
+    if ls fuzz/known_failures/roundtrip_* >/dev/null 2>&1; then extra=(-runs=0); fi
+  fi
+  if GIV_FUZZ_NO_BUILD=1 fuzz/run.sh "$t" "$run_seconds" "${extra[@]}" >"$log" 2>&1; then
     echo "fuzz/ci.sh: $t OK: $(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1)"
   else
     echo "fuzz/ci.sh: $t FAILED (log: $log)"
