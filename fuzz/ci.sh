@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # CI: builds every fuzz target with clang + libFuzzer + ASan + UBSan (build-fuzz/) and runs each
-# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, first replays its
-# seeds, ~1 min under ASan, then fuzzes GIV_FUZZ_ROUNDTRIP_SECONDS, default SECONDS). Fails on any
+# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, replays its seeds,
+# ~1 min under ASan, then runs GIV_FUZZ_ROUNDTRIP_RUNS new inputs, default 8, ~30 s). Fails on any
 # crash, leak, UB report, timeout or allocation above the limits of fuzz/run.sh. Skips (exit 0, with
 # a message) when clang or libclang-rt-14-dev is missing. GIV_FUZZ_ENCODER=OFF leaves out
 # fuzz_roundtrip (it is also left out when libavcodec, x264 or eigen3 is missing).
 #   fuzz/ci.sh [SECONDS]
-# Total: build (~2-3 min cold with the encoder, seconds when warm) + 6 x SECONDS + the seeds.
+# Total: build (~2-3 min cold with the encoder, seconds when warm) + 5 x SECONDS + ~1.5 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-25}
@@ -29,7 +29,14 @@ for t in "${targets[@]}"; do
   extra=()
   run_seconds=$seconds
   if [ "$t" = fuzz_roundtrip ]; then
-    run_seconds=${GIV_FUZZ_ROUNDTRIP_SECONDS:-$seconds}
+    # Inputs take seconds each under ASan and libFuzzer's clock includes the replay of the corpus,
+    # so this target runs a count of new inputs after its corpus (bounded by 10 minutes).
+    corpus_files=0
+    for d in "fuzz/corpus/$t" "$build/corpus/$t"; do
+      if [ -d "$d" ]; then corpus_files=$((corpus_files + $(find "$d" -type f | wc -l))); fi
+    done
+    run_seconds=600
+    extra=(-runs=$((corpus_files + 1 + ${GIV_FUZZ_ROUNDTRIP_RUNS:-8})))
     # Its seeds only (deterministic) while fuzz/known_failures/ holds an open round-trip bug that
     # random inputs would hit within minutes.
     if ls fuzz/known_failures/roundtrip_* >/dev/null 2>&1; then extra=(-runs=0); fi
