@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # CI: builds every fuzz target with clang + libFuzzer + ASan + UBSan (build-fuzz/) and runs each
-# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, runs its seeds
-# plus the same time). Fails on any crash, leak, UB report, timeout or allocation above the limits
-# of fuzz/run.sh. Skips (exit 0, with a message) when clang or libclang-rt-14-dev is missing.
+# for a short while (default 25 s; fuzz_roundtrip, whose inputs take seconds each, replays its seeds,
+# ~1 min under ASan, then runs GIV_FUZZ_ROUNDTRIP_RUNS new inputs, default 8, ~30 s). Fails on any
+# crash, leak, UB report, timeout or allocation above the limits of fuzz/run.sh. Skips (exit 0, with
+# a message) when clang or libclang-rt-14-dev is missing. GIV_FUZZ_ENCODER=OFF leaves out
+# fuzz_roundtrip (it is also left out when libavcodec, x264 or eigen3 is missing).
 #   fuzz/ci.sh [SECONDS]
-# Total: build (~2-3 min cold with the encoder, seconds when warm) + 6 x SECONDS.
+# Total: build (~2-3 min cold with the encoder, seconds when warm) + 5 x SECONDS + ~1.5 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-25}
@@ -25,10 +27,21 @@ for t in "${targets[@]}"; do
   log="$build/logs/ci_$t.log"
   mkdir -p "$build/logs"
   extra=()
-  # Round trip: its seeds only (deterministic) while fuzz/known_failures/ holds open round-trip
-  # bugs that random inputs hit within minutes; fuzz it for real with fuzz/run.sh.
-  [ "$t" = fuzz_roundtrip ] && extra=(-runs=0)
-  if GIV_FUZZ_NO_BUILD=1 fuzz/run.sh "$t" "$seconds" "${extra[@]}" >"$log" 2>&1; then
+  run_seconds=$seconds
+  if [ "$t" = fuzz_roundtrip ]; then
+    # Inputs take seconds each under ASan and libFuzzer's clock includes the replay of the corpus,
+    # so this target runs a count of new inputs after its corpus (bounded by 10 minutes).
+    corpus_files=0
+    for d in "fuzz/corpus/$t" "$build/corpus/$t"; do
+      if [ -d "$d" ]; then corpus_files=$((corpus_files + $(find "$d" -type f | wc -l))); fi
+    done
+    run_seconds=600
+    extra=(-runs=$((corpus_files + 1 + ${GIV_FUZZ_ROUNDTRIP_RUNS:-8})))
+    # Its seeds only (deterministic) while fuzz/known_failures/ holds an open round-trip bug that
+    # random inputs would hit within minutes.
+    if ls fuzz/known_failures/roundtrip_* >/dev/null 2>&1; then extra=(-runs=0); fi
+  fi
+  if GIV_FUZZ_NO_BUILD=1 fuzz/run.sh "$t" "$run_seconds" "${extra[@]}" >"$log" 2>&1; then
     echo "fuzz/ci.sh: $t OK: $(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1)"
   else
     echo "fuzz/ci.sh: $t FAILED (log: $log)"
