@@ -11,7 +11,7 @@ PLAYER=$3
 [ "$(ls out)" = "$(printf 'frame_00005.ply\nframe_00006.ply\nframe_00007.ply\nframe_00008.ply')" ] ||
   { echo "FAIL: player wrote: $(ls out)"; exit 1; }
 for f in 5 6 7 8; do
-  "$GIV" compare out/frame_0000$f.ply ref/frame_0000$f.ply --max-hausdorff 0
+  "$GIV" compare out/frame_0000$f.ply ref/frame_0000$f.ply --samples 0 --max-hausdorff 0
 done
 # Whole file, default tier, big chunks.
 "$PLAYER" v.giv all

@@ -243,15 +243,15 @@ int flips_with_moat(const TriMesh& raw, double penalty, double* stretch = nullpt
   if (!b.build(m, &cg, &st).is_ok()) return -1;
   ChartOptions co;
   co.grid_sizes = {65};
-  co.stretch_iterations = 8;
+  co.stretch_iterations = 3;  // the encoder default
   ChartResult c;
   if (!chart_frame(m, cg, co, nullptr, &c).is_ok()) return -1;
   if (stretch) *stretch = c.stats.stretch_l2;
   return c.stats.flipped;
 }
 
-// Measured (12 tori, 1-4 holes): without the moat the stretch reaches 5.1 (3 holes, a handle loop
-// along a hole) and 3.7; with it at most 2.5.
+// Measured (12 tori, 1-4 holes, 3 reweightings): without the moat the stretch reaches 11.0 (3 holes,
+// a handle loop along a hole) and 8.0; with it at most 2.6.
 TEST(Robustness, MoatKeepsCutPathsOffHoles) {
   double worst_with = 0, worst_without = 0;
   for (int holes = 1; holes <= 4; ++holes) {
