@@ -146,17 +146,19 @@ Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, b
     Status st = check_tier_topology(*layout, t, &node);
     for (size_t move = 0; !st.is_ok() && st.code() == StatusCode::kInvalidArgument && move < 2 * np;
          ++move) {
-      // A 1-interval path at the node at fault, else any 1-interval path.
+      // The shortest path at the node at fault (short loops through it weld badly, with 2
+      // intervals too), else the shortest path; the donor is the longest path not raised yet.
       size_t up = np;
-      for (size_t p = 0; p < np && up == np; ++p)
-        if (iv[p] == 1 &&
-            (int(layout->paths[p].start_node) == node || int(layout->paths[p].end_node) == node))
+      for (size_t p = 0; p < np; ++p)
+        if ((int(layout->paths[p].start_node) == node || int(layout->paths[p].end_node) == node) &&
+            (up == np || iv[p] < iv[up]))
           up = p;
       for (size_t p = 0; p < np && up == np; ++p)
-        if (iv[p] == 1) up = p;
+        if (up == np || iv[p] < iv[up]) up = p;
       size_t down = np;
       for (size_t p = 0; p < np; ++p)
-        if (!raised[p] && p != up && iv[p] >= 2 && (down == np || iv[p] > iv[down])) down = p;
+        if (!raised[p] && p != up && (down == np || iv[p] > iv[down])) down = p;
+      if (up != np && down != np && (iv[down] < 2 || iv[down] <= iv[up])) down = np;
       if (up == np || down == np) break;
       ++iv[up], --iv[down], raised[up] = 1;
       layout->tiers[t] = make_tier_layout(layout->tiers[t].grid_size, walk, iv);

@@ -263,5 +263,36 @@ TEST(LayoutCheck, ChartRefusesTheTierItCannotWeld) {
   EXPECT_GT(std::count(r.allocation.intervals[1].begin(), r.allocation.intervals[1].end(), 1u), 0);
 }
 
+// Fuzz finding roundtrip_performer_g1_n32_16_short_loop: genus-1 performer (seed 6), frame 2, tier
+// 16: every path has >= 2 intervals, but the loop of paths 3 and 4 (nodes 9, 10) gets 2 + 2
+// intervals and libdec breaks it on ~25% of random pictures. The check refuses that allocation and
+// fit_tier_topology lengthens the loop until the tier is safe.
+TEST(LayoutCheck, ShortHandleLoopIsLengthened) {
+  SynthOptions so;
+  so.frames = 3;
+  so.seed = 6;
+  so.genus = 1;
+  so.resolution = 48;
+  CutGraphBuilder builder;
+  ChartOptions o;
+  o.grid_sizes = {32, 16};
+  for (int f = 0; f < 3; ++f) {
+    TriMesh mesh;
+    ValidationReport report;
+    ASSERT_TRUE(validate_mesh(synth_frame(so, f), "performer", ValidationOptions(), &mesh, &report)
+                    .is_ok());
+    CutGraph cut;
+    CutGraphStats stats;
+    ASSERT_TRUE(builder.build(mesh, &cut, &stats).is_ok());
+    ChartResult r;
+    const Status s = chart_frame(mesh, cut, o, nullptr, &r);
+    ASSERT_TRUE(s.is_ok()) << "frame " << f << ": " << s.message();
+    std::mt19937 rng(10 + f);
+    fmt::Layout tier1 = r.layout;
+    tier1.tiers.erase(tier1.tiers.begin());
+    EXPECT_EQ(bad_random_decodes(tier1, 200, &rng), 0) << f;
+  }
+}
+
 }  // namespace
 }  // namespace giv::enc
