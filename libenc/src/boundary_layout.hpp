@@ -33,11 +33,11 @@ fmt::TierLayout make_tier_layout(int grid_size, const std::vector<std::pair<int,
 Status check_layout(const fmt::Layout& layout);
 
 // When a tier of a closed layout fails check_tier_topology (layout_check.hpp), moves intervals
-// between paths until it passes: each move gives one more interval to a 1-interval path at the
-// cut node the check names (or to the first 1-interval path) and takes one from the longest path
-// not raised before; at most 2 moves per path per tier. Updates `layout->tiers` and `intervals`
-// ([tier][path], as chart's BoundaryAllocation). Returns the check's status for the first tier
-// that cannot be fixed (refused by name), else ok.
+// between paths until it passes: each move gives one more interval to the shortest path at the
+// cut node the check names (else the shortest path) and takes one from the longest path not raised
+// before, if that one is longer; at most 2 moves per path per tier. Updates `layout->tiers` and
+// `intervals` ([tier][path], as chart's BoundaryAllocation). Returns the check's status for the
+// first tier that cannot be fixed (refused by name), else ok.
 Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, bool>>& walk,
                          std::vector<std::vector<uint32_t>>* intervals);
 
