@@ -36,7 +36,8 @@ for t in "${targets[@]}"; do
       if [ -d "$d" ]; then corpus_files=$((corpus_files + $(find "$d" -type f | wc -l))); fi
     done
     run_seconds=600
-    extra=(-runs=$((corpus_files + 1 + ${GIV_FUZZ_ROUNDTRIP_RUNS:-8})))
+    # A fixed seed keeps CI reproducible for this slow target (campaigns use fuzz/run.sh).
+    extra=(-runs=$((corpus_files + 1 + ${GIV_FUZZ_ROUNDTRIP_RUNS:-8})) -seed=${GIV_FUZZ_ROUNDTRIP_SEED:-1})
     # Its seeds only (deterministic) while fuzz/known_failures/ holds an open round-trip bug that
     # random inputs would hit within minutes.
     if ls fuzz/known_failures/roundtrip_* >/dev/null 2>&1; then extra=(-runs=0); fi

@@ -10,8 +10,8 @@ if [ -z "${GIV_DATA:-}" ] && [ -d ../shared/data ]; then
 fi
 export GIV_DATA=${GIV_DATA:-$(pwd)/../shared/data}
 [ -d "$GIV_DATA" ] || echo "test: no data at $GIV_DATA: tests that need it will be skipped"
-# Short sanitizer fuzzing of every decoder-side target (libFuzzer + ASan + UBSan, ~20 s each). The
-# encoder round trip is replayed over its corpus by ctest below (label fuzz_replay). Runs before
-# ctest so that ctest's summary is the closing line.
-GIV_FUZZ_ENCODER=${GIV_FUZZ_ENCODER:-OFF} bash fuzz/ci.sh "${GIV_FUZZ_SECONDS:-20}"
+# Short sanitizer fuzzing of every fuzz target (libFuzzer + ASan + UBSan, 30 s each; the encoder
+# round trip replays its seeds and runs 8 new inputs, ~1.5 min; the cold ASan build of the encoder
+# adds ~3 min). Runs before ctest so that ctest's summary is the closing line.
+GIV_FUZZ_ENCODER=${GIV_FUZZ_ENCODER:-ON} bash fuzz/ci.sh "${GIV_FUZZ_SECONDS:-30}"
 ctest --test-dir "${GIV_BUILD_DIR:-build}" --output-on-failure -j"${GIV_JOBS:-$(nproc)}" "$@"
