@@ -250,8 +250,8 @@ int flips_with_moat(const TriMesh& raw, double penalty, double* stretch = nullpt
   return c.stats.flipped;
 }
 
-// Measured (12 tori, 1-4 holes, 3 reweightings): without the moat the stretch reaches 11.0 (3 holes,
-// a handle loop along a hole) and 8.0; with it at most 2.6.
+// Measured (12 tori, 1-4 holes, 3 reweightings): without the moat the stretch reaches 11.0 (3
+// holes, a handle loop along a hole) and 8.0; with it at most 2.6.
 TEST(Robustness, MoatKeepsCutPathsOffHoles) {
   double worst_with = 0, worst_without = 0;
   for (int holes = 1; holes <= 4; ++holes) {
