@@ -24,5 +24,5 @@ endif()
 # Non-benchmark helpers for the scripts (bench/run.sh, bench/rd.py).
 if(TARGET giv_enc AND TARGET giv_dec_avcodec)
   add_executable(giv-bench giv_bench_tool.cpp)
-  target_link_libraries(giv-bench PRIVATE giv_enc giv_dec_avcodec)
+  target_link_libraries(giv-bench PRIVATE giv_enc giv_dec_avcodec giv_metrics)
 endif()

@@ -19,28 +19,11 @@
 #include "../libenc/src/mesh_io.hpp"
 #include "giv/encoder.hpp"
 #include "giv_dec_avcodec.h"
+#include "natural_order.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-bool natural_less(const std::string& a, const std::string& b) {
-  size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (isdigit(static_cast<unsigned char>(a[i])) && isdigit(static_cast<unsigned char>(b[j]))) {
-      size_t i2 = i, j2 = j;
-      while (i2 < a.size() && isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
-      while (j2 < b.size() && isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
-      const auto x = std::stoull(a.substr(i, i2 - i)), y = std::stoull(b.substr(j, j2 - j));
-      if (x != y) return x < y;
-      i = i2, j = j2;
-    } else {
-      if (a[i] != b[j]) return a[i] < b[j];
-      ++i, ++j;
-    }
-  }
-  return a.size() - i < b.size() - j;
-}
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -64,7 +47,7 @@ int cmd_encode(int argc, char** argv) {
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".ply" || e.path().extension() == ".obj")
       files.push_back(e.path().string());
-  std::sort(files.begin(), files.end(), natural_less);
+  std::sort(files.begin(), files.end(), giv::metrics::natural_less);
   const int limit = std::atoi(arg(argc, argv, "--frames", "0"));
   if (limit > 0 && static_cast<int>(files.size()) > limit) files.resize(limit);
 

@@ -1,6 +1,6 @@
 # giv_metrics: distortion metrics for the benchmarks (standard library only), the giv-metrics tool
 # and its unit tests.
-add_library(giv_metrics STATIC mesh_metrics.cpp mesh_read.cpp)
+add_library(giv_metrics STATIC mesh_metrics.cpp mesh_read.cpp natural_order.cpp)
 target_include_directories(giv_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(giv-metrics giv_metrics_tool.cpp)

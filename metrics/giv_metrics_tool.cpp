@@ -5,7 +5,6 @@
 //   giv-metrics --bd-rate ANCHOR TEST     curves as "rate:quality,rate:quality,..."
 // Exit status: 0 ok, 2 usage, 3 unreadable input.
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,31 +14,12 @@
 
 #include "mesh_metrics.hpp"
 #include "mesh_read.hpp"
+#include "natural_order.hpp"
 
 namespace fs = std::filesystem;
 using namespace giv::metrics;
 
 namespace {
-
-// Natural order: digit runs compare by value (frame2 < frame10).
-bool natural_less(const std::string& a, const std::string& b) {
-  size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (isdigit(static_cast<unsigned char>(a[i])) && isdigit(static_cast<unsigned char>(b[j]))) {
-      size_t i2 = i, j2 = j;
-      while (i2 < a.size() && isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
-      while (j2 < b.size() && isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
-      const unsigned long long x = std::stoull(a.substr(i, i2 - i)),
-                               y = std::stoull(b.substr(j, j2 - j));
-      if (x != y) return x < y;
-      i = i2, j = j2;
-    } else {
-      if (a[i] != b[j]) return a[i] < b[j];
-      ++i, ++j;
-    }
-  }
-  return a.size() - i < b.size() - j;
-}
 
 std::vector<std::string> list_meshes(const std::string& path) {
   std::vector<std::string> out;

@@ -16,6 +16,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "natural_order.hpp"
+
 namespace giv::cli {
 
 namespace fs = std::filesystem;
@@ -170,32 +172,6 @@ void Args::expect_positional(size_t lo, size_t hi, const char* what) const {
 
 // ---- Files --------------------------------------------------------------------------------------
 
-bool natural_less(const std::string& a, const std::string& b) {
-  size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    const bool da = std::isdigit(static_cast<unsigned char>(a[i]));
-    const bool db = std::isdigit(static_cast<unsigned char>(b[j]));
-    if (da && db) {
-      size_t ie = i, je = j;
-      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
-      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
-      // Compare by value: skip leading zeros, then length, then digits.
-      size_t is = i, js = j;
-      while (is + 1 < ie && a[is] == '0') ++is;
-      while (js + 1 < je && b[js] == '0') ++js;
-      if (ie - is != je - js) return ie - is < je - js;
-      const int c = a.compare(is, ie - is, b, js, je - js);
-      if (c != 0) return c < 0;
-      if (ie - i != je - j) return ie - i < je - j;  // fewer leading zeros first
-      i = ie, j = je;
-    } else {
-      if (a[i] != b[j]) return a[i] < b[j];
-      ++i, ++j;
-    }
-  }
-  return a.size() - i < b.size() - j;
-}
-
 bool is_mesh_path(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -216,7 +192,7 @@ std::vector<std::string> expand_inputs(const std::vector<std::string>& args) {
       if (ec) fail(kExitIo, "cannot read directory '" + arg + "': " + ec.message());
       if (found.empty())
         fail(kExitIo, "directory '" + arg + "' holds no mesh file (.ply .obj .off .stl)");
-      std::sort(found.begin(), found.end(), natural_less);
+      std::sort(found.begin(), found.end(), metrics::natural_less);
       out.insert(out.end(), found.begin(), found.end());
     } else if (fs::exists(st)) {
       out.push_back(arg);
@@ -229,7 +205,7 @@ std::vector<std::string> expand_inputs(const std::vector<std::string>& args) {
       }
       globfree(&g);
       if (found.empty()) fail(kExitIo, "no file matches '" + arg + "'");
-      std::sort(found.begin(), found.end(), natural_less);
+      std::sort(found.begin(), found.end(), metrics::natural_less);
       out.insert(out.end(), found.begin(), found.end());
     } else {
       fail(kExitIo, "cannot open '" + arg + "': no such file or directory");

@@ -79,8 +79,6 @@ long long parse_integer(const std::string& text, long long lo, long long hi,
 // frame10); explicit files keep the order given. Fails with kExitIo naming the argument when it
 // does not exist or yields no mesh file.
 std::vector<std::string> expand_inputs(const std::vector<std::string>& args);
-// Natural "less": digit runs compare by value.
-bool natural_less(const std::string& a, const std::string& b);
 bool is_mesh_path(const std::string& path);
 // Creates the directory (and parents); kExitIo on failure.
 void make_directory(const std::string& path);
