@@ -75,15 +75,6 @@ uint64_t fnv(uint64_t h, int64_t x) {
   return h;
 }
 
-double bbox_diag(const TriMesh& m) {
-  Eigen::Vector3d lo = m.V[0], hi = m.V[0];
-  for (const auto& p : m.V) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  return std::max((hi - lo).norm(), 1e-300);
-}
-
 // Per-frame working state of the construction.
 struct Frame {
   const TriMesh* mesh = nullptr;
@@ -396,6 +387,47 @@ void widen_single_edge_cut(Frame* fr) {
   a.path = {a.path[0], w, a.path[1]};
   a.arc = arc_of(*fr, a.path);
   add_path_to_graph(fr, a.path, 0);
+}
+
+// Edge lengths for the path searches: edges within `moat_rings` rings of an open boundary loop at
+// least moat_min_loop * scale long count moat_penalty times (CutGraphOptions).
+std::vector<double> moat_lengths(const TriMesh& mesh, const MeshTopology& topo,
+                                 const CutGraphOptions& opt, double scale,
+                                 const std::vector<double>& len) {
+  std::vector<double> search_len = len;
+  if (topo.boundary_edges.empty() || opt.moat_penalty <= 1 || opt.moat_rings <= 0)
+    return search_len;
+  std::vector<int> ring(mesh.V.size(), -1), front;
+  for (const auto& loop : topo.boundary_loops) {
+    double length = 0;
+    for (size_t i = 0; i < loop.size(); ++i)
+      length += (mesh.V[loop[i]] - mesh.V[loop[(i + 1) % loop.size()]]).norm();
+    const bool big = length >= opt.moat_min_loop * scale;
+    for (int v : loop) {
+      ring[v] = 0;  // every boundary vertex: edges into any loop stay free
+      if (big) front.push_back(v);
+    }
+  }
+  for (int r = 1; r <= opt.moat_rings; ++r) {
+    std::vector<int> next;
+    for (int v : front) {
+      for (int k = topo.ring_begin[v]; k < topo.ring_begin[v + 1]; ++k) {
+        const int w = topo.ring_vertex[k];
+        if (ring[w] < 0) {
+          ring[w] = r;
+          next.push_back(w);
+        }
+      }
+    }
+    front = std::move(next);
+  }
+  for (size_t e = 0; e < search_len.size(); ++e) {
+    const int a = ring[topo.edges[e].v0], b = ring[topo.edges[e].v1];
+    // Edges into a boundary vertex keep their length: reaching a hole costs the same from
+    // every direction, and a path may still end on the loop.
+    if (a != 0 && b != 0 && (a > 0 || b > 0)) search_len[e] *= opt.moat_penalty;
+  }
+  return search_len;
 }
 
 // ---- temporal construction -------------------------------------------------------------------
@@ -1201,45 +1233,13 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   Frame fr;
   fr.mesh = &mesh;
   fr.topo = &topo;
-  // Search lengths: penalized near open boundaries (see moat_penalty).
-  std::vector<double> search_len = len;
-  if (!topo.boundary_edges.empty() && opt.moat_penalty > 1 && opt.moat_rings > 0) {
-    std::vector<int> ring(mesh.V.size(), -1), front;
-    for (const auto& loop : topo.boundary_loops) {
-      double length = 0;
-      for (size_t i = 0; i < loop.size(); ++i)
-        length += (mesh.V[loop[i]] - mesh.V[loop[(i + 1) % loop.size()]]).norm();
-      const bool big = length >= opt.moat_min_loop * ff.scale;
-      for (int v : loop) {
-        ring[v] = 0;  // every boundary vertex: edges into any loop stay free
-        if (big) front.push_back(v);
-      }
-    }
-    for (int r = 1; r <= opt.moat_rings; ++r) {
-      std::vector<int> next;
-      for (int v : front) {
-        for (int k = topo.ring_begin[v]; k < topo.ring_begin[v + 1]; ++k) {
-          const int w = topo.ring_vertex[k];
-          if (ring[w] < 0) {
-            ring[w] = r;
-            next.push_back(w);
-          }
-        }
-      }
-      front = std::move(next);
-    }
-    for (size_t e = 0; e < search_len.size(); ++e) {
-      const int a = ring[topo.edges[e].v0], b = ring[topo.edges[e].v1];
-      // Edges into a boundary vertex keep their length: reaching a hole costs the same from
-      // every direction, and a path may still end on the loop.
-      if (a != 0 && b != 0 && (a > 0 || b > 0)) search_len[e] *= opt.moat_penalty;
-    }
-  }
+  // Search lengths: penalized near long open boundaries.
+  const std::vector<double> search_len = moat_lengths(mesh, topo, opt, ff.scale, len);
   fr.len = &search_len;
   fr.ff = &ff;
   fr.opt = &opt;
   fr.nv = static_cast<int>(mesh.V.size());
-  fr.diag = bbox_diag(mesh);
+  fr.diag = std::max(bbox_diagonal(mesh), 1e-300);
   double hsum = 0;
   for (double l : len) hsum += l;
   fr.h = hsum / std::max<size_t>(len.size(), 1);

@@ -17,14 +17,9 @@ struct Candidate {
   int field;    // index into the candidate distance fields
 };
 
-double bbox_diagonal(const TriMesh& mesh) {
-  if (mesh.V.empty()) return 1;
-  Eigen::Vector3d lo = mesh.V[0], hi = mesh.V[0];
-  for (const auto& p : mesh.V) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double d = (hi - lo).norm();
+// 1 for a flat or empty mesh, so that position priors stay finite.
+double scale_diagonal(const TriMesh& mesh) {
+  const double d = bbox_diagonal(mesh);
   return d > 0 ? d : 1;
 }
 
@@ -96,7 +91,7 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
   fr.first = !use_prev;
   fr.scale = std::sqrt(std::max(mu.area, 1e-300));
   fr.heat = heat && heat->ready();
-  const double diag = bbox_diagonal(mesh);
+  const double diag = scale_diagonal(mesh);
   std::vector<char> on_boundary(nv, 0);
   for (int e : topo.boundary_edges)
     on_boundary[topo.edges[e].v0] = on_boundary[topo.edges[e].v1] = 1;

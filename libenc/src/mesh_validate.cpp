@@ -248,13 +248,7 @@ Status validate_mesh(const TriMesh& mesh, const std::string& name, const Validat
   // Pass 3: zero-length edges (coincident vertices joined by an edge; tvmc-pent frame 0 has 237,
   // leaving 23 vertices with no incident area) are collapsed when that keeps the topology.
   {
-    double diag = 0;
-    Eigen::Vector3d lo = clean.V[0], hi = clean.V[0];
-    for (const auto& p : clean.V) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    diag = (hi - lo).norm();
+    const double diag = bbox_diagonal(clean);
     TriMesh collapsed;
     r.zero_edges = collapse_short_edges(clean, topo, options.zero_edge_tolerance * diag, &collapsed,
                                         &r.merged_vertices, &r.collapsed_faces);

@@ -379,12 +379,6 @@ inline double max_distance(const std::vector<Eigen::Vector3d>& points, const Tri
   return worst;
 }
 
-inline double bbox_diagonal(const TriMesh& m) {
-  Eigen::Vector3d lo = m.V[0], hi = m.V[0];
-  for (const auto& p : m.V) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  return (hi - lo).norm();
-}
-
 }  // namespace giv::enc::charttest
 
 #endif  // GIV_TESTS_ENC_CHART_TEST_UTIL_HPP
