@@ -92,7 +92,7 @@ fmt::TierLayout make_tier_layout(int grid_size, const std::vector<std::pair<int,
   return t;
 }
 
-Status check_layout(const fmt::Layout& layout) {
+Status check_layout_rules(const fmt::Layout& layout) {
   auto bad = [](const std::string& m) { return Status(StatusCode::kInternal, "layout: " + m); };
   const size_t np = layout.paths.size();
   for (const auto& p : layout.paths)
@@ -127,6 +127,11 @@ Status check_layout(const fmt::Layout& layout) {
       if (end_a != start_b) return bad("segment end node is not the next start node");
     }
   }
+  return Status::ok();
+}
+
+Status check_layout(const fmt::Layout& layout) {
+  GIV_RETURN_IF_ERROR(check_layout_rules(layout));
   for (size_t t = 0; t < layout.tiers.size(); ++t)
     GIV_RETURN_IF_ERROR(check_tier_topology(layout, t));
   return Status::ok();
@@ -134,11 +139,7 @@ Status check_layout(const fmt::Layout& layout) {
 
 Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, bool>>& walk,
                          std::vector<std::vector<uint32_t>>* intervals) {
-  const size_t np = layout->paths.size();
-  std::vector<int> multiplicity(np, 0);
-  for (const auto& w : walk) ++multiplicity[size_t(w.first)];
-  for (int m : multiplicity)
-    if (m != 2) return Status::ok();  // open boundaries: not checked
+  const size_t np = layout->paths.size();  // open layouts pass check_tier_topology unchecked
   for (size_t t = 0; t < layout->tiers.size() && t < intervals->size(); ++t) {
     std::vector<uint32_t>& iv = (*intervals)[t];
     std::vector<char> raised(np, 0);

@@ -27,9 +27,11 @@ Status allocate_intervals(const std::vector<double>& path_length,
 fmt::TierLayout make_tier_layout(int grid_size, const std::vector<std::pair<int, bool>>& walk,
                                  const std::vector<uint32_t>& intervals);
 
-// Checks the LAYT validity rules of format.h (tiling, mates, node continuity, ranges) (kInternal),
-// then that every tier decodes to a closed manifold of the layout's genus whatever the samples
-// (check_tier_topology, layout_check.hpp; kInvalidArgument naming the tier: grid too small).
+// Checks the LAYT validity rules of format.h (tiling, mates, node continuity, ranges): kInternal.
+Status check_layout_rules(const fmt::Layout& layout);
+// check_layout_rules, then that every tier decodes to a closed manifold of the layout's genus
+// whatever the samples (check_tier_topology, layout_check.hpp; kInvalidArgument naming the tier:
+// grid too small).
 Status check_layout(const fmt::Layout& layout);
 
 // When a tier of a closed layout fails check_tier_topology (layout_check.hpp), moves intervals

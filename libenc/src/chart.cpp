@@ -79,9 +79,10 @@ Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions&
     layout.paths.push_back({uint16_t(p.start_node), uint16_t(p.end_node)});
   for (size_t t = 0; t < sizes.size(); ++t)
     layout.tiers.push_back(make_tier_layout(sizes[t], alloc.walk, alloc.intervals[t]));
-  // Small tiers may need 1-interval paths: move intervals until the decoder's welding is safe.
+  GIV_RETURN_IF_ERROR(check_layout_rules(layout));
+  // The topology check of every tier; small tiers may need 1-interval paths: move intervals until
+  // the decoder's welding is safe.
   GIV_RETURN_IF_ERROR(fit_tier_topology(&layout, alloc.walk, &alloc.intervals));
-  GIV_RETURN_IF_ERROR(check_layout(layout));
 
   // Surgery: square corners become vertices, then no interior edge may join two boundary vertices.
   r.stats.corner_splits = insert_corner_vertices(&cr, layout.tiers);

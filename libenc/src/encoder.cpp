@@ -3,7 +3,6 @@
 // worker charts, quantizes, codes and writes; when two frames wait, a helper charts the second
 // ahead with the allocation the first starts from, used only if the first keeps it (each stage
 // stays sequential in effect, so output is deterministic).
-// Until the cut-graph builder and chart land in the tree this file compiles to nothing.
 #include "giv/encoder.hpp"
 
 #include <algorithm>

@@ -128,7 +128,7 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
   c->pix_fmt = o.bit_depth == 10 ? AV_PIX_FMT_YUV444P10LE : AV_PIX_FMT_YUV444P;
   c->time_base = AVRational{o.fps_den, o.fps_num};
   c->framerate = AVRational{o.fps_num, o.fps_den};
-  c->max_b_frames = std::max(0, o.b_frames);
+  c->max_b_frames = o.b_frames;
   c->gop_size = 1 << 30;  // one IDR at the start; later ones only when forced
   c->keyint_min = 1;
   c->thread_count = std::max(1, o.threads);

@@ -299,11 +299,9 @@ Status build_topology(const TriMesh& mesh, MeshTopology* out) {
     std::vector<int> p(nf);
     std::iota(p.begin(), p.end(), 0);
     // Faces beyond the first two of a non-manifold edge: join through the half-edge list.
-    for (size_t i = 0; i < he.size();) {
-      size_t j = i;
-      while (j < he.size() && he[j].key == he[i].key) ++j;
-      for (size_t k = i + 1; k < j; ++k) uf_union(p, he[i].face, he[k].face);
-      i = j;
+    for (size_t i = 0, j; i < he.size(); i = j) {
+      for (j = i + 1; j < he.size() && he[j].key == he[i].key; ++j)
+        uf_union(p, he[i].face, he[j].face);
     }
     std::vector<int> root_to_comp(nf, -1);
     for (int f = 0; f < nf; ++f) {
