@@ -181,10 +181,16 @@ def main():
                        "pass": t["temporal_mse_8bit"] <= bl["temporal_mse_8bit"] / 10}
     checks["temporal_mse_tenth_of_baseline"] = tm
     fx, mx = find("samba-fixed1000", "temporal"), find("samba-mixed", "temporal")
-    if fx.get("temporal_mse_8bit") and mx.get("temporal_mse_8bit"):
-        checks["mixed_vs_fixed"] = {"fixed": fx["temporal_mse_8bit"], "mixed": mx["temporal_mse_8bit"],
-                                    "ratio": mx["temporal_mse_8bit"] / fx["temporal_mse_8bit"],
-                                    "pass": mx["temporal_mse_8bit"] <= 1.2 * fx["temporal_mse_8bit"]}
+    # Issue 3 states this target for the file size; the temporal MSE ratio is kept beside it because
+    # the paper's mixed/fixed comparison (3282 / 2886) is in MSE.
+    if fx.get("size_kb") and mx.get("size_kb"):
+        checks["mixed_vs_fixed"] = {"fixed_kb": fx["size_kb"], "mixed_kb": mx["size_kb"],
+                                    "ratio": mx["size_kb"] / fx["size_kb"],
+                                    "pass": mx["size_kb"] <= 1.2 * fx["size_kb"]}
+        if fx.get("temporal_mse_8bit") and mx.get("temporal_mse_8bit"):
+            checks["mixed_vs_fixed"].update({
+                "fixed_mse": fx["temporal_mse_8bit"], "mixed_mse": mx["temporal_mse_8bit"],
+                "mse_ratio": mx["temporal_mse_8bit"] / fx["temporal_mse_8bit"]})
     checks["encode_fps"] = {"target": ">= %g frames/s at one 128 tier" % TARGET_FPS,
                             "fps_wall": st.get("encode_fps_wall"), "fps_cpu": st.get("encode_fps_cpu"),
                             "pass_wall": (st.get("encode_fps_wall") or 0) >= TARGET_FPS,

@@ -93,14 +93,19 @@ def paper_section(p, out):
                 tm_, bm_, tm_ / bm_, "PASS" if tm_ <= bm_ / 10 else "FAIL")
         out.append("- Temporal MSE ≤ 1/10 of baseline, %s: mean %.4g vs %.4g (ratio %.3f) → **%s**%s" % (
             seq, t["temporal"], t["baseline"], t["ratio"], "PASS" if t["pass"] else "FAIL", med))
-    if "mixed_vs_fixed" in c:
+    if "mixed_vs_fixed" in c and "mixed_kb" in c["mixed_vs_fixed"]:  # older files compared MSE only
         m = c["mixed_vs_fixed"]
         tmed = c["temporal_mse_tenth_of_baseline"]
         fm = tmed.get("samba-fixed1000", {}).get("temporal_median")
         mm = tmed.get("samba-mixed", {}).get("temporal_median")
-        extra = "; by medians %.3g vs %.3g (ratio %.2f)" % (mm, fm, mm / fm) if fm and mm else ""
-        out.append("- Mixed ≤ 1.2 × fixed: %.4g vs %.4g (ratio %.3f) → **%s**%s" % (
-            m["mixed"], m["fixed"], m["ratio"], "PASS" if m["pass"] else "FAIL", extra))
+        extra = ""
+        if m.get("mse_ratio"):
+            extra = "; temporal MSE %.4g vs %.4g (ratio %.2f)" % (m["mixed_mse"], m["fixed_mse"],
+                                                                 m["mse_ratio"])
+            if fm and mm:
+                extra += ", by medians %.3g vs %.3g (ratio %.2f)" % (mm, fm, mm / fm)
+        out.append("- Mixed file ≤ 1.2 × fixed file: %.1f KB vs %.1f KB (ratio %.3f) → **%s**%s" % (
+            m["mixed_kb"], m["fixed_kb"], m["ratio"], "PASS" if m["pass"] else "FAIL", extra))
     e = c["encode_fps"]
     out.append("- Encoding %s: %s frames/s wall clock on the shared machine, %s frames per CPU "
                "second (user+sys of both encoder threads) → wall **%s**, per-CPU-second **%s**" % (
