@@ -62,8 +62,10 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
 }
 
 // A chart on a kept allocation whose stretch exceeds the previous frame's by this factor is redone
-// with a fresh allocation.
-constexpr double kStretchJump = 2.0;
+// with a fresh allocation. Samba (128 tier): consecutive frames on a kept allocation differ by at
+// most 1.19x (frames 88-89); the allocation of frame 45 no longer suits frame 62 (2.44 -> 3.71,
+// 1.52x; a fresh one gives 1.82, and a lower Hausdorff distance on the frames after).
+constexpr double kStretchJump = 1.4;
 
 // B-frames per run in every tier's H.264 (access units are written in decode order with their
 // presentation frame; spec/video.md).
@@ -268,7 +270,7 @@ struct Encoder::Impl {
     } else if (cs.is_ok() && chart.stats.allocation_reused && prev_stretch > 0 &&
                chart.stats.stretch_l2 > kStretchJump * prev_stretch) {
       // The kept allocation no longer suits this frame's path lengths (a branch node slid along
-      // the cut; Samba frame 89: stretch 2.1 -> 7.7e6). A fresh layout costs an IDR, not quality.
+      // the cut). A fresh layout costs an IDR and a jump of the geometry image, not quality.
       enc::ChartResult fresh;
       if (enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &fresh).is_ok() &&
           fresh.stats.stretch_l2 < chart.stats.stretch_l2) {

@@ -342,6 +342,18 @@ void fill_compressed(int n, const std::vector<int>& outer, const std::vector<int
 
 }  // namespace
 
+int choose_iterate(const std::vector<double>& stretch) {
+  if (stretch.empty()) return -1;
+  auto value = [&](size_t k) {
+    return std::isfinite(stretch[k]) ? stretch[k] : std::numeric_limits<double>::infinity();
+  };
+  double least = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < stretch.size(); ++k) least = std::min(least, value(k));
+  for (size_t k = stretch.size(); k-- > 0;)
+    if (value(k) <= kStretchBlowup * least) return int(k);
+  return int(stretch.size()) - 1;  // every stretch infinite
+}
+
 void count_flips(const CutMesh& mesh, const std::vector<Eigen::Vector2d>& uv, int* flipped,
                  int* zero_area) {
   constexpr double kEps = 1e-12;
@@ -409,8 +421,15 @@ Status parameterize(const CutMesh& mesh,
     solver = tutte ? ParamOptions::Solver::kLDLT : ParamOptions::Solver::kGMRESLDLT;
 
   CornerWeights w = base_weights(mesh, options.weights);
-  std::vector<std::vector<Eigen::Vector2d>> best;
-  int best_flips = std::numeric_limits<int>::max();
+  // Iterates choose_iterate may still pick: those within kStretchBlowup of the least stretch so
+  // far (the least only decreases), so memory stays small for many iterations.
+  struct Iterate {
+    int iter, flips, zeros;
+    std::vector<std::vector<Eigen::Vector2d>> uv;
+  };
+  std::vector<Iterate> kept;
+  std::vector<double> stretches;
+  double least = std::numeric_limits<double>::infinity();
   // The sparsity pattern is the same in every reweighting iteration: order and analyze it once.
   Ldlt ldlt;
   bool analyzed = false;
@@ -531,14 +550,16 @@ Status parameterize(const CutMesh& mesh,
       count_flips(mesh, (*uv)[t], &fl, &z);
       flips += fl, zeros += z;
     }
-    const double stretch = l2_stretch(mesh, (*uv)[0]);
-    if (flips <= best_flips) {
-      best = *uv;
-      best_flips = flips;
-      stats->flipped = flips;
-      stats->zero_area = zeros;
-      stats->stretch_l2 = stretch;
-    }
+    double stretch = l2_stretch(mesh, (*uv)[0]);
+    if (!std::isfinite(stretch)) stretch = std::numeric_limits<double>::infinity();
+    stretches.push_back(stretch);
+    least = std::min(least, stretch);
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](const Iterate& k) {
+                                return !(stretches[k.iter] <= kStretchBlowup * least);
+                              }),
+               kept.end());
+    if (stretch <= kStretchBlowup * least) kept.push_back({iter, flips, zeros, *uv});
     if (iter == options.stretch_iterations) break;
     // Reweighted Tutte weights are no longer symmetric.
     if (solver == ParamOptions::Solver::kLDLT) solver = ParamOptions::Solver::kGMRESLDLT;
@@ -561,8 +582,16 @@ Status parameterize(const CutMesh& mesh,
           if (sigma > 0 && std::isfinite(sigma)) w[f][2 * c + k] /= sigma;
         }
   }
-  *uv = std::move(best);
-  return Status::ok();
+  const int pick = choose_iterate(stretches);
+  for (Iterate& k : kept) {
+    if (k.iter != pick) continue;
+    *uv = std::move(k.uv);
+    stats->flipped = k.flips;
+    stats->zero_area = k.zeros;
+    stats->stretch_l2 = stretches[pick];
+    return Status::ok();
+  }
+  return Status(StatusCode::kInternal, "parameterize: chosen iterate not kept");
 }
 
 }  // namespace giv::enc

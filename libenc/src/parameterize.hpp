@@ -47,13 +47,22 @@ struct ParamStats {
 // Solves for every vertex's square position, once per tier: `boundary[t]` fixes (vertex, uv in grid
 // units) for tier t, every tier fixing the same vertex set; the matrix is factored once and the
 // tiers (u and v) are right-hand sides. Vertices in no face are placed at the origin. uv[t][v] out.
-// The returned map is the last reweighting iterate, unless an earlier one has fewer flipped faces
-// (a fixed choice: picking the least-stretch iterate switches between iterates from frame to frame
-// and made consecutive geometry images jump).
+// The returned map is the iterate choose_iterate picks from the tier-0 stretches.
 Status parameterize(const CutMesh& mesh,
                     const std::vector<std::vector<std::pair<int, Eigen::Vector2d>>>& boundary,
                     const ParamOptions& options, std::vector<std::vector<Eigen::Vector2d>>* uv,
                     ParamStats* stats);
+
+// Which parameterization iterate (0 = plain map, k = after k reweightings) to return, given each
+// one's stretch: the last, unless its stretch exceeds kStretchBlowup times the least one (the
+// reweighting diverged), then the latest within that factor. Flipped faces are not a criterion:
+// on Samba the last iterate has 1-6 flipped faces of ~20k on a few frames, and falling back to an
+// earlier iterate for them (as before) made the geometry image jump on those frames (tMSE 160 on
+// frame 126, 120 back on 127) and chose an iterate of stretch 224 on frame 59. Picking the
+// least-stretch iterate every frame switches iterates as well. Non-finite stretch counts as
+// infinite.
+constexpr double kStretchBlowup = 2.0;
+int choose_iterate(const std::vector<double>& stretch);
 
 // Normalized L2 stretch (Sander et al. 2001) of a map: 1 for an isometry up to scale.
 double l2_stretch(const CutMesh& mesh, const std::vector<Eigen::Vector2d>& uv);

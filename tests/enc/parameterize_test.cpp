@@ -4,7 +4,9 @@
 #include <time.h>
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
+#include <limits>
 #include <numeric>
 
 #include "boundary_layout.hpp"
@@ -174,10 +176,10 @@ TEST(Parameterize, SolversAgreeWithoutFlips) {
   for (const auto& [v, p] : d.boundary[0]) EXPECT_EQ(uv[0][v], p);
 }
 
-// The returned map is the last reweighting iterate, not the least-stretch one: the stretch of
-// the returned map is not monotone in the iteration count (with all tolerances tight, the K-th
-// iterate of any run is the map returned for K iterations). Picking the minimum switched between
-// iterates from frame to frame and made consecutive geometry images jump.
+// The returned map is the last reweighting iterate, not the least-stretch one (choose_iterate):
+// the stretch of the returned map is not monotone in the iteration count (with all tolerances
+// tight, the K-th iterate of any run is the map returned for K iterations). Picking the minimum
+// switched between iterates from frame to frame and made consecutive geometry images jump.
 TEST(Parameterize, ReturnsTheLastIterate) {
   TriMesh m = icosphere(4);
   add_protrusions(&m);
@@ -199,6 +201,23 @@ TEST(Parameterize, ReturnsTheLastIterate) {
   bool increases = false;
   for (size_t k = 1; k < stretch.size(); ++k) increases |= stretch[k] > stretch[k - 1] * (1 + 1e-9);
   EXPECT_TRUE(increases) << "stretch never grows with more iterations: the test shows nothing";
+}
+
+// Tier-0 stretch of iterates 0..3 on Samba frames (128 tier): the last iterate is kept unless the
+// reweighting diverged; flipped faces play no part (frames 59 and 126 used to fall back to an
+// earlier iterate for 1-6 flipped faces and made the geometry image jump).
+TEST(Parameterize, ChooseIterateKeepsTheLastUnlessItDiverged) {
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(choose_iterate({}), -1);
+  EXPECT_EQ(choose_iterate({355.0}), 0);
+  EXPECT_EQ(choose_iterate({355.0, 1.869, 1.889, 1.872}), 3);
+  EXPECT_EQ(choose_iterate({818.1, 224.0, 2.059, 2.107}), 3);  // frame 59: 6 flips in the last
+  EXPECT_EQ(choose_iterate({158.9, 2.33, 2.027, 2.041}), 3);   // frame 126: 1 flip in the last
+  EXPECT_EQ(choose_iterate({1087, 4.083, 2.138, 3.714}), 3);   // within 2x of the least
+  EXPECT_EQ(choose_iterate({1743, 1.849, 2.028, 34.94}), 2);   // the latest within 2x, not 1
+  EXPECT_EQ(choose_iterate({2268, 1.821, 8.157, 48.01}), 1);
+  EXPECT_EQ(choose_iterate({3.0, std::nan(""), inf}), 0);
+  EXPECT_EQ(choose_iterate({inf, inf}), 1);
 }
 
 // The loose tolerances of the maps that only feed the reweighting leave the result where the
