@@ -64,8 +64,12 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
 // A chart on a kept allocation whose stretch exceeds the previous frame's by this factor is redone
 // with a fresh allocation. Samba (128 tier): consecutive frames on a kept allocation differ by at
 // most 1.19x (frames 88-89); the allocation of frame 45 no longer suits frame 62 (2.44 -> 3.71,
-// 1.52x; a fresh one gives 1.82, and a lower Hausdorff distance on the frames after).
+// 1.52x; a fresh one gives 1.82, and a lower Hausdorff distance on the frames after). The fresh
+// chart replaces the kept one only if its stretch is lower by kFreshGain: a new layout costs an
+// IDR and a jump of the geometry image, not worth it for 4.86 -> 4.47 (pcow frame 69; samba-mixed
+// 78 layouts with the gain, 81 without).
 constexpr double kStretchJump = 1.4;
+constexpr double kFreshGain = 1.25;
 
 // B-frames per run in every tier's H.264 (access units are written in decode order with their
 // presentation frame; spec/video.md).
@@ -273,7 +277,7 @@ struct Encoder::Impl {
       // the cut). A fresh layout costs an IDR and a jump of the geometry image, not quality.
       enc::ChartResult fresh;
       if (enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &fresh).is_ok() &&
-          fresh.stats.stretch_l2 < chart.stats.stretch_l2) {
+          fresh.stats.stretch_l2 * kFreshGain < chart.stats.stretch_l2) {
         chart = std::move(fresh);
       }
     }
