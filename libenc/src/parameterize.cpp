@@ -59,53 +59,111 @@ double face_stretch_sq(const Eigen::Vector3d& q1, const Eigen::Vector3d& q2,
 using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
-// x = S^-1 b for all columns at once with an LDLT factor: one pass over L per substitution
-// instead of one per column (the solves are memory bound). K > 0 fixes the column count at
-// compile time (one tier: u and v), K = 0 takes it from b.
+// S^-1 applied with an LDLT factor, laid out for the solves (run ~15x per factorization): the
+// forward substitution gathers along rows of L (CSR copy, made once per factorization) instead of
+// scattering along columns, and both permutations are folded into the passes. Every entry sees
+// the same operations in the same order as Eigen's column-oriented solve (bit-identical results);
+// the solves are memory bound, so one pass over L per substitution serves all columns.
+struct Precond {
+  const Ldlt* f = nullptr;
+  std::vector<int> row_begin, row_col;  // strictly lower L by rows, columns ascending
+  std::vector<double> row_val;
+  std::vector<int> pinv;  // P^-1 indices (identity when empty): y = P b is y[r] = b[pinv[r]]
+  void setup(const Ldlt& ldlt) {
+    f = &ldlt;
+    const SpMat& l = ldlt.matrixL().nestedExpression();
+    const int n = int(l.cols());
+    const int* outer = l.outerIndexPtr();
+    const int* inner = l.innerIndexPtr();
+    const double* val = l.valuePtr();
+    const int* nnz = l.innerNonZeroPtr();
+    row_begin.assign(n + 1, 0);
+    for (int j = 0; j < n; ++j) {
+      const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
+      for (int p = outer[j]; p < end; ++p)
+        if (inner[p] > j) ++row_begin[inner[p] + 1];
+    }
+    std::partial_sum(row_begin.begin(), row_begin.end(), row_begin.begin());
+    row_col.resize(size_t(row_begin[n]));
+    row_val.resize(size_t(row_begin[n]));
+    std::vector<int> fill(row_begin.begin(), row_begin.end() - 1);
+    for (int j = 0; j < n; ++j) {  // columns in ascending order: each row's entries stay sorted
+      const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
+      for (int p = outer[j]; p < end; ++p) {
+        if (inner[p] <= j) continue;
+        const int q = fill[inner[p]]++;
+        row_col[size_t(q)] = j;
+        row_val[size_t(q)] = val[p];
+      }
+    }
+    const auto& qi = ldlt.permutationPinv().indices();
+    pinv.assign(qi.data(), qi.data() + qi.size());
+  }
+};
+
+// x = S^-1 b for all columns at once. K > 0 fixes the column count at compile time (one tier: u
+// and v), K = 0 takes it from b. `y` is workspace.
 template <int K>
-void ldlt_solve_block_k(const Ldlt& f, const Block& b, Block* x) {
-  const SpMat& l = f.matrixL().nestedExpression();
-  const Eigen::VectorXd& d = f.vectorD();
+void ldlt_solve_block_k(const Precond& m, const Block& b, Block* x, Block* work) {
+  const SpMat& l = m.f->matrixL().nestedExpression();
+  const Eigen::VectorXd& d = m.f->vectorD();
   const int n = int(b.rows()), k = K > 0 ? K : int(b.cols());
-  Block y = f.permutationP() * b;
-  double* yd = y.data();  // row-major: the k values of one row are contiguous
+  work->resize(n, k);
+  x->resize(n, k);
+  double* yd = work->data();  // row-major: the k values of one row are contiguous
+  const double* bd = b.data();
+  const bool permuted = !m.pinv.empty();
+  // Forward: y = L^-1 P b, row r gathering its columns in ascending order.
+  const int* rb = m.row_begin.data();
+  const int* rc = m.row_col.data();
+  const double* rv = m.row_val.data();
+  for (int r = 0; r < n; ++r) {
+    const double* br = bd + size_t(permuted ? m.pinv[size_t(r)] : r) * k;
+    double acc[K > 0 ? K : 1];
+    double* yr = yd + size_t(r) * k;
+    double* t = K > 0 ? acc : yr;
+    for (int c = 0; c < k; ++c) t[c] = br[c];
+    for (int p = rb[r]; p < rb[r + 1]; ++p) {
+      const double* yj = yd + size_t(rc[p]) * k;
+      for (int c = 0; c < k; ++c) t[c] -= rv[p] * yj[c];
+    }
+    if (K > 0)
+      for (int c = 0; c < k; ++c) yr[c] = t[c];
+  }
+  // Diagonal and backward: y_j = y_j / d_j - sum_r L_rj y_r (r ascending), written to x = P^-1 y.
   const int* outer = l.outerIndexPtr();
   const int* inner = l.innerIndexPtr();
   const double* val = l.valuePtr();
   const int* nnz = l.innerNonZeroPtr();
-  for (int j = 0; j < n; ++j) {
-    const double* yj = yd + size_t(j) * k;
-    const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
-    for (int p = outer[j]; p < end; ++p) {
-      if (inner[p] <= j) continue;
-      double* yr = yd + size_t(inner[p]) * k;
-      for (int c = 0; c < k; ++c) yr[c] -= val[p] * yj[c];
-    }
-  }
-  for (int j = 0; j < n; ++j)
-    for (int c = 0; c < k; ++c) yd[size_t(j) * k + c] /= d[j];
+  double* xd = x->data();
   for (int j = n - 1; j >= 0; --j) {
+    double acc[K > 0 ? K : 1];
     double* yj = yd + size_t(j) * k;
+    double* t = K > 0 ? acc : yj;
+    for (int c = 0; c < k; ++c) t[c] = yj[c] / d[j];
     const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
     for (int p = outer[j]; p < end; ++p) {
       if (inner[p] <= j) continue;
       const double* yr = yd + size_t(inner[p]) * k;
-      for (int c = 0; c < k; ++c) yj[c] -= val[p] * yr[c];
+      for (int c = 0; c < k; ++c) t[c] -= val[p] * yr[c];
     }
+    for (int c = 0; c < k; ++c) yj[c] = t[c];
+    double* xj = xd + size_t(permuted ? m.pinv[size_t(j)] : j) * k;
+    for (int c = 0; c < k; ++c) xj[c] = t[c];
   }
-  *x = f.permutationPinv() * y;
 }
 
-void ldlt_solve_block(const Ldlt& f, const Block& b, Block* x) {
+void ldlt_solve_block(const Precond& m, const Block& b, Block* x, Block* work) {
   if (b.cols() == 2)
-    ldlt_solve_block_k<2>(f, b, x);
+    ldlt_solve_block_k<2>(m, b, x, work);
   else
-    ldlt_solve_block_k<0>(f, b, x);
+    ldlt_solve_block_k<0>(m, b, x, work);
 }
 
 // out = A * in for a row-major sparse A and row-major blocks.
-void spmv_block(const RowMat& a, const Block& in, Block* out) {
-  const int n = int(a.rows()), k = int(in.cols());
+template <int K>
+void spmv_block_k(const RowMat& a, const Block& in, Block* out) {
+  const int n = int(a.rows()), k = K > 0 ? K : int(in.cols());
   out->resize(n, k);
   const int* outer = a.outerIndexPtr();
   const int* inner = a.innerIndexPtr();
@@ -113,18 +171,29 @@ void spmv_block(const RowMat& a, const Block& in, Block* out) {
   const double* x = in.data();
   double* y = out->data();
   for (int i = 0; i < n; ++i) {
+    double acc[K > 0 ? K : 1];
     double* yi = y + size_t(i) * k;
-    for (int c = 0; c < k; ++c) yi[c] = 0;
+    double* t = K > 0 ? acc : yi;
+    for (int c = 0; c < k; ++c) t[c] = 0;
     for (int p = outer[i]; p < outer[i + 1]; ++p) {
       const double* xj = x + size_t(inner[p]) * k;
-      for (int c = 0; c < k; ++c) yi[c] += val[p] * xj[c];
+      for (int c = 0; c < k; ++c) t[c] += val[p] * xj[c];
     }
+    if (K > 0)
+      for (int c = 0; c < k; ++c) yi[c] = t[c];
   }
+}
+
+void spmv_block(const RowMat& a, const Block& in, Block* out) {
+  if (in.cols() == 2)
+    spmv_block_k<2>(a, in, out);
+  else
+    spmv_block_k<0>(a, in, out);
 }
 
 // Right-preconditioned BiCGSTAB on all columns in lockstep (one fused preconditioner application
 // per step for every column). x holds the initial guess. Returns the number of steps.
-int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Block* x) {
+int bicgstab_block(const RowMat& a, const Precond& m, const Block& b, double tol, Block* x) {
   const int k = int(b.cols());
   Eigen::ArrayXd bnorm(k), rho = Eigen::ArrayXd::Ones(k), alpha = rho, omega = rho;
   for (int c = 0; c < k; ++c) bnorm[c] = std::max(b.col(c).norm(), 1e-300);
@@ -132,7 +201,7 @@ int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, B
   spmv_block(a, *x, &r);
   r = b - r;
   const Block r0 = r;
-  Block p = Block::Zero(b.rows(), k), v = p, y, s, z, t;
+  Block p = Block::Zero(b.rows(), k), v = p, y, s, z, t, work;
   std::vector<char> active(k);
   int left = 0;
   for (int c = 0; c < k; ++c) left += active[c] = r.col(c).norm() > tol * bnorm[c];
@@ -150,7 +219,7 @@ int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, B
       p.col(c) = r.col(c) + beta * (p.col(c) - omega[c] * v.col(c));
       rho[c] = rho1;
     }
-    ldlt_solve_block(m, p, &y);
+    ldlt_solve_block(m, p, &y, &work);
     spmv_block(a, y, &v);
     for (int c = 0; c < k; ++c) {
       if (!active[c]) {
@@ -168,7 +237,7 @@ int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, B
       }
     }
     if (left == 0) break;
-    ldlt_solve_block(m, s, &z);
+    ldlt_solve_block(m, s, &z, &work);
     spmv_block(a, z, &t);
     for (int c = 0; c < k; ++c) {
       if (!active[c]) continue;
@@ -186,7 +255,7 @@ int bicgstab_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, B
 // application per Arnoldi step for every column (BiCGSTAB needs two). The preconditioned vectors
 // are kept (flexible form) so no extra solve is needed to form the update. Returns the number of
 // fused applications.
-int gmres_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Block* x) {
+int gmres_block(const RowMat& a, const Precond& m, const Block& b, double tol, Block* x) {
   const int n = int(b.rows()), k = int(b.cols());
   constexpr int kRestart = 40, kMaxApplications = 400;
   std::vector<double> bnorm(k);
@@ -205,7 +274,7 @@ int gmres_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Bloc
     bool run = false;
   };
   std::vector<Column> col(k);
-  Block vin(n, k), zb, wb;
+  Block vin(n, k), zb, wb, work;
   while (apps < kMaxApplications && std::count(active.begin(), active.end(), 1) > 0) {
     for (int c = 0; c < k; ++c) {
       Column& q = col[c];
@@ -227,7 +296,7 @@ int gmres_block(const RowMat& a, const Ldlt& m, const Block& b, double tol, Bloc
           vin.col(c).setZero();
       }
       if (!any) break;
-      ldlt_solve_block(m, vin, &zb);
+      ldlt_solve_block(m, vin, &zb, &work);
       spmv_block(a, zb, &wb);
       ++apps;
       for (int c = 0; c < k; ++c) {
@@ -413,11 +482,15 @@ Status parameterize(const CutMesh& mesh,
   int best_flips = std::numeric_limits<int>::max();
   // The sparsity pattern is the same in every reweighting iteration: order and analyze it once.
   Ldlt ldlt;
+  Precond pre;
+  Block work;
   bool analyzed = false;
   auto factor = [&](const SpMat& m) {
     if (!analyzed) ldlt.analyzePattern(m), analyzed = true;
     ldlt.factorize(m);
-    return ldlt.info() == Eigen::Success;
+    if (ldlt.info() != Eigen::Success) return false;
+    pre.setup(ldlt);
+    return true;
   };
   Neighbours nb = neighbours(mesh);
   for (int iter = 0; iter <= options.stretch_iterations; ++iter) {
@@ -479,7 +552,7 @@ Status parameterize(const CutMesh& mesh,
           fill_compressed(n, outer, inner, sval, &sm);  // == A for Tutte weights
           if (!factor(sm))
             return Status(StatusCode::kInternal, "parameterize: LDLT factorization failed");
-          ldlt_solve_block(ldlt, rhs, &x);
+          ldlt_solve_block(pre, rhs, &x, &work);
           break;
         }
         case ParamOptions::Solver::kSparseLU: {
@@ -512,10 +585,10 @@ Status parameterize(const CutMesh& mesh,
           if (!factor(sm))
             return Status(StatusCode::kInternal,
                           "parameterize: preconditioner factorization failed");
-          ldlt_solve_block(ldlt, rhs, &x);
+          ldlt_solve_block(pre, rhs, &x, &work);
           stats->iterations += solver == ParamOptions::Solver::kGMRESLDLT
-                                   ? gmres_block(a, ldlt, rhs, tol, &x)
-                                   : bicgstab_block(a, ldlt, rhs, tol, &x);
+                                   ? gmres_block(a, pre, rhs, tol, &x)
+                                   : bicgstab_block(a, pre, rhs, tol, &x);
         }
       }
       if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");
