@@ -103,6 +103,7 @@ const std::vector<CutGraph>& cuts() {
   return c;
 }
 
+// Arguments: grid size, stretch-reducing reweightings (the encoder's default is 3).
 void BM_Chart(benchmark::State& state) {
   if (!have_data(state)) return;
   if (cuts().size() != frames().size()) {
@@ -111,6 +112,7 @@ void BM_Chart(benchmark::State& state) {
   }
   ChartOptions o;
   o.grid_sizes = {static_cast<int>(state.range(0))};
+  o.stretch_iterations = static_cast<int>(state.range(1));
   BoundaryAllocation alloc;
   int i = 0;
   for (auto _ : state) {
@@ -124,7 +126,7 @@ void BM_Chart(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_Chart)->Arg(128)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Chart)->Args({128, 0})->Args({128, 3})->Args({256, 3})->Unit(benchmark::kMillisecond);
 
 // 10-bit planes of the bench frames' geometry images at N, quantized over their joint box.
 std::vector<PlanarImage> planes(int n) {

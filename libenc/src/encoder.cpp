@@ -1,8 +1,8 @@
 // The GIV encoder pipeline: validate -> cut graph -> chart -> segment buffering -> quantization ->
-// H.264 per tier -> container. With threads >= 2 the caller's thread builds cut graphs while a
-// worker charts, quantizes, codes and writes; when two frames wait, a helper charts the second
-// ahead with the allocation the first starts from, used only if the first keeps it (each stage
-// stays sequential in effect, so output is deterministic).
+// H.264 per tier -> container. With threads >= 2 the caller's thread builds cut graphs while
+// `threads` chart threads chart the waiting frames ahead with the latest committed allocation
+// (used only if the sequential order would pass the same one) and commit them in frame order
+// (chart stage, quantization, H.264, writing): output is deterministic.
 #include "giv/encoder.hpp"
 
 #include <algorithm>
@@ -133,7 +133,7 @@ struct Encoder::Impl {
   std::unique_ptr<enc::CutGraphBuilder> builder;
   int next_frame = 0;
 
-  // Chart stage (worker thread, or the caller's thread when threads == 1).
+  // Chart stage: the committing chart thread, or the caller's thread when threads == 1.
   enc::ChartOptions chart_options;
   enc::BoundaryAllocation allocation;
   bool have_allocation = false;
@@ -147,12 +147,41 @@ struct Encoder::Impl {
   bool have_last_layout = false;
   uint32_t next_layout_id = 0;
 
-  // Worker plumbing.
-  std::thread worker;
+  // Chart threads (threads >= 2). The caller's thread appends jobs to `window` (frames
+  // [committed, committed + window.size())). Each chart thread takes the first job not yet
+  // charted and computes its first chart with the allocation its predecessor is predicted to
+  // leave (the last commit's, the predecessor's own chart's, or the one it keeps), then commits
+  // every leading job that is ready, in frame order, one committer at a time. A commit checks the
+  // speculation against the sequential state (redoing it if it differs) and runs chart_stage: every
+  // stage stays sequential in effect and output is deterministic. A job whose predecessor's
+  // allocation cannot be predicted yet (it is being charted afresh) waits: wasted charts cost CPU.
+  struct Slot {
+    Job job;
+    bool started = false, done = false;
+    int spec_commit = 0;  // frames committed when its first chart started
+    bool spec_have = false;
+    enc::BoundaryAllocation spec_alloc;  // the allocation state it was charted with
+    FirstChart first;
+    // Being committed (`first` is moved out): the allocation it leaves, if known beforehand.
+    bool in_commit = false, out_known = false;
+    enc::BoundaryAllocation out_alloc;
+  };
+  // An allocation state (have, *alloc), or unknown.
+  struct Pred {
+    bool known = false, have = false;
+    const enc::BoundaryAllocation* alloc = nullptr;
+  };
+  static constexpr size_t kWindow = 4;  // frames in flight: memory stays bounded
+  std::vector<std::thread> workers;
   std::mutex mu;
   std::condition_variable cv;
-  std::deque<Job> queue;  // at most two waiting jobs: memory stays bounded
+  std::deque<std::unique_ptr<Slot>> window;
+  int committed = 0;
+  bool committing = false;
   bool closing = false;
+  // The allocation state after the last commit, as speculation sees it (guarded by mu).
+  enc::BoundaryAllocation pub_allocation;
+  bool pub_have = false;
   Status error;  // first failure (sticky)
   bool finished = false;
 
@@ -160,7 +189,7 @@ struct Encoder::Impl {
        writer::ContainerWriter::Patch patch)
       : opt(o), writer(std::move(sink), std::move(patch)) {}
 
-  ~Impl() { stop_worker(); }
+  ~Impl() { stop_workers(); }
 
   Status sticky() {
     std::lock_guard<std::mutex> l(mu);
@@ -172,62 +201,132 @@ struct Encoder::Impl {
     cv.notify_all();
   }
 
-  void start_worker() {
-    worker = std::thread([this] {
-      for (;;) {
-        std::vector<Job> jobs;  // one frame, or two consecutive ones
-        {
-          std::unique_lock<std::mutex> l(mu);
-          cv.wait(l, [this] { return closing || !queue.empty(); });
-          if (queue.empty()) return;
-          while (!queue.empty() && jobs.size() < 2) {
-            jobs.push_back(std::move(queue.front()));
-            queue.pop_front();
-          }
-          cv.notify_all();
-          if (!error.is_ok()) continue;  // drop work after a failure
-        }
-        Status s;
-        if (jobs.size() == 1) {
-          FirstChart first = first_chart(jobs[0], reuse_decision(jobs[0]), allocation);
-          s = chart_stage(std::move(jobs[0]), std::move(first));
-        } else {
-          // Frame t+1 is charted ahead with the allocation frame t starts from (the one it keeps
-          // unless its layout changes), while this thread charts and commits frame t.
-          FirstChart ahead;
-          const bool ahead_reuse = reuse_decision(jobs[1]);
-          const enc::BoundaryAllocation ahead_alloc = allocation;
-          std::thread helper([&] { ahead = first_chart(jobs[1], ahead_reuse, ahead_alloc); });
-          FirstChart first = first_chart(jobs[0], reuse_decision(jobs[0]), allocation);
-          s = chart_stage(std::move(jobs[0]), std::move(first));
-          helper.join();
-          if (s.is_ok()) {
-            const bool reuse = reuse_decision(jobs[1]);
-            ++summary.charts_ahead;
-            if (reuse != ahead.reuse || (reuse && !same_allocation(allocation, ahead.used))) {
-              ahead = first_chart(jobs[1], reuse, allocation);  // frame t changed the layout
-              ++summary.charts_ahead_redone;
-            }
-            s = chart_stage(std::move(jobs[1]), std::move(ahead));
-          }
-        }
-        if (!s.is_ok()) set_error(s);
-      }
-    });
+  void start_workers(int n) {
+    for (int i = 0; i < n; ++i) workers.emplace_back([this] { chart_loop(); });
   }
 
-  void stop_worker() {
-    if (!worker.joinable()) return;
+  void stop_workers() {
+    if (workers.empty()) return;
     {
       std::lock_guard<std::mutex> l(mu);
       closing = true;
     }
     cv.notify_all();
-    worker.join();
+    for (auto& w : workers) w.join();
+    workers.clear();
   }
 
+  // Whether a first chart computed for `job` is the one the sequential order makes when the
+  // allocation state before it is `p`.
+  bool still_valid(const Job& job, const FirstChart& f, bool have_now,
+                   const enc::BoundaryAllocation& alloc_now) const {
+    const bool reuse = reuse_decision(job, have_now, alloc_now);
+    return reuse == f.reuse && (!reuse || same_allocation(alloc_now, f.used));
+  }
+
+  // The allocation state a slot is predicted to leave, given the one before it (mu held). Unknown
+  // when it is charted afresh and not done, or when its chart failed (chart_stage retries).
+  Pred predict_after(const Slot& s, const Pred& before) const {
+    if (!opt.temporal) return before;  // no allocation is ever kept
+    Pred p;
+    if (s.in_commit) {
+      if (s.out_known) p.known = true, p.have = true, p.alloc = &s.out_alloc;
+    } else if (s.done) {
+      if (s.first.status.is_ok())
+        p.known = true, p.have = true, p.alloc = &s.first.chart.allocation;
+    } else if (s.started && reuse_decision(s.job, s.spec_have, s.spec_alloc)) {
+      p.known = true, p.have = true, p.alloc = &s.spec_alloc;  // kept when it fits
+    }
+    return p;
+  }
+
+  // Charts done with an allocation state that is now known not to be the sequential one are
+  // marked for charting again, on any free thread (mu held).
+  void revalidate() {
+    Pred before{true, pub_have, &pub_allocation};
+    for (auto& w : window) {
+      if (w->done && !w->in_commit && before.known &&
+          !still_valid(w->job, w->first, before.have, *before.alloc)) {
+        w->started = w->done = false;
+        ++summary.charts_ahead_redone;
+      }
+      before = predict_after(*w, before);
+    }
+  }
+
+  // The first slot not started and the state to chart it with, if it can be predicted (mu held).
+  Slot* next_todo(Pred* with) {
+    Pred before{true, pub_have, &pub_allocation};
+    for (auto& w : window) {
+      if (!w->started) {
+        *with = before;
+        return before.known ? w.get() : nullptr;
+      }
+      before = predict_after(*w, before);
+    }
+    return nullptr;
+  }
+
+  void chart_loop() {
+    std::unique_lock<std::mutex> l(mu);
+    for (;;) {
+      if (!error.is_ok() || (closing && window.empty())) return;
+      Pred with;
+      Slot* todo = next_todo(&with);
+      if (todo) {
+        todo->started = true;
+        todo->spec_commit = committed;
+        todo->spec_have = with.have;
+        todo->spec_alloc = with.alloc ? *with.alloc : enc::BoundaryAllocation();
+        l.unlock();
+        FirstChart f =
+            first_chart(todo->job, reuse_decision(todo->job, todo->spec_have, todo->spec_alloc),
+                        todo->spec_alloc);
+        l.lock();
+        todo->first = std::move(f);
+        todo->done = true;
+        revalidate();
+        cv.notify_all();  // its successor may be predictable now
+      }
+      const bool commit = !committing && !window.empty() && window.front()->done;
+      if (commit) {
+        committing = true;
+        Slot* sl = window.front().get();
+        sl->in_commit = true;
+        const bool valid = still_valid(sl->job, sl->first, have_allocation, allocation);
+        sl->out_known = valid && sl->first.status.is_ok();
+        if (sl->out_known) sl->out_alloc = sl->first.chart.allocation;
+        l.unlock();
+        const bool ahead = sl->spec_commit < sl->job.frame;
+        bool redone = false;
+        if (!valid) {
+          sl->first = first_chart(sl->job, reuse_decision(sl->job), allocation);
+          redone = true;
+        }
+        const Status s = chart_stage(std::move(sl->job), std::move(sl->first));
+        l.lock();
+        committing = false;
+        summary.charts_ahead += ahead;
+        summary.charts_ahead_redone += redone;
+        if (!s.is_ok() && error.is_ok()) error = s;
+        window.pop_front();
+        ++committed;
+        pub_allocation = allocation;
+        pub_have = have_allocation;
+        revalidate();
+        cv.notify_all();
+        continue;
+      }
+      if (todo) continue;
+      cv.wait(l);
+    }
+  }
+
+  bool reuse_decision(const Job& job, bool have, const enc::BoundaryAllocation& alloc) const {
+    return opt.temporal && have && alloc.structure_key == job.cut.structure_key;
+  }
   bool reuse_decision(const Job& job) const {
-    return opt.temporal && have_allocation && allocation.structure_key == job.cut.structure_key;
+    return reuse_decision(job, have_allocation, allocation);
   }
 
   FirstChart first_chart(const Job& job, bool reuse, const enc::BoundaryAllocation& alloc) const {
@@ -242,14 +341,16 @@ struct Encoder::Impl {
   }
 
   Status submit(Job job) {
-    if (!worker.joinable()) {
+    if (workers.empty()) {
       FirstChart first = first_chart(job, reuse_decision(job), allocation);
       return chart_stage(std::move(job), std::move(first));
     }
     std::unique_lock<std::mutex> l(mu);
-    cv.wait(l, [this] { return queue.size() < 2 || !error.is_ok(); });
+    cv.wait(l, [this] { return window.size() < kWindow || !error.is_ok(); });
     if (!error.is_ok()) return error;
-    queue.push_back(std::move(job));
+    auto sl = std::make_unique<Slot>();
+    sl->job = std::move(job);
+    window.push_back(std::move(sl));
     cv.notify_all();
     return Status::ok();
   }
@@ -496,7 +597,7 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
     return Status(StatusCode::kIoError, "encoder: writing the header: " + impl->writer.error());
   }
   impl->summary.tier_bytes.assign(o.tiers.size(), 0);
-  if (o.threads >= 2) impl->start_worker();
+  if (o.threads >= 2) impl->start_workers(o.threads);
   return std::unique_ptr<Encoder>(new Encoder(std::move(impl)));
 }
 
@@ -562,7 +663,7 @@ Status Encoder::finish() {
   Impl& m = *impl_;
   if (m.finished) return m.sticky();
   m.finished = true;
-  m.stop_worker();
+  m.stop_workers();
   GIV_RETURN_IF_ERROR(m.sticky());
   Status s = m.flush_segment();
   if (s.is_ok() && !m.writer.finish(true)) {
