@@ -255,33 +255,50 @@ int bicgstab_block(const RowMat& a, const Precond& m, const Block& b, double tol
 // application per Arnoldi step for every column (BiCGSTAB needs two). The preconditioned vectors
 // are kept (flexible form) so no extra solve is needed to form the update. Returns the number of
 // fused applications.
-int gmres_block(const RowMat& a, const Precond& m, const Block& b, double tol, Block* x) {
-  const int n = int(b.rows()), k = int(b.cols());
-  constexpr int kRestart = 40, kMaxApplications = 400;
-  std::vector<double> bnorm(k);
-  for (int c = 0; c < k; ++c) bnorm[c] = std::max(b.col(c).norm(), 1e-300);
-  Block r;
-  spmv_block(a, *x, &r);
-  r = b - r;
-  std::vector<char> active(k);
-  for (int c = 0; c < k; ++c) active[c] = r.col(c).norm() > tol * bnorm[c];
-  int apps = 0;
+// GMRES storage kept between solves on a thread (Krylov bases of ~80 vectors of n doubles): freed
+// and reallocated every solve, its pages went back to the kernel and faulted in again (~8% of the
+// charting CPU was page faults).
+struct GmresWork {
+  static constexpr int kRestart = 40;
   struct Column {
     std::vector<Eigen::VectorXd> v, z;
+    Eigen::VectorXd w;
     Eigen::MatrixXd h;
     Eigen::VectorXd g, cs, sn;
     int used = 0;
     bool run = false;
   };
-  std::vector<Column> col(k);
-  Block vin(n, k), zb, wb, work;
+  std::vector<Column> col;
+  Block r, vin, zb, wb, work;
+};
+
+int gmres_block(const RowMat& a, const Precond& m, const Block& b, double tol, Block* x,
+                GmresWork* ws) {
+  const int n = int(b.rows()), k = int(b.cols());
+  constexpr int kRestart = GmresWork::kRestart, kMaxApplications = 400;
+  std::vector<double> bnorm(k);
+  for (int c = 0; c < k; ++c) bnorm[c] = std::max(b.col(c).norm(), 1e-300);
+  Block& r = ws->r;
+  spmv_block(a, *x, &r);
+  r = b - r;
+  std::vector<char> active(k);
+  for (int c = 0; c < k; ++c) active[c] = r.col(c).norm() > tol * bnorm[c];
+  int apps = 0;
+  auto& col = ws->col;
+  if (int(col.size()) < k) col.resize(size_t(k));
+  for (int c = 0; c < k; ++c) {
+    col[size_t(c)].v.resize(kRestart + 1);
+    col[size_t(c)].z.resize(kRestart);
+  }
+  Block &vin = ws->vin, &zb = ws->zb, &wb = ws->wb, &work = ws->work;
+  vin.resize(n, k);
   while (apps < kMaxApplications && std::count(active.begin(), active.end(), 1) > 0) {
     for (int c = 0; c < k; ++c) {
-      Column& q = col[c];
-      q.v.clear(), q.z.clear(), q.used = 0, q.run = active[c];
+      GmresWork::Column& q = col[c];
+      q.used = 0, q.run = active[c];
       if (!q.run) continue;
       const double beta = r.col(c).norm();
-      q.v.push_back(r.col(c) / beta);
+      q.v[0] = r.col(c) / beta;
       q.h = Eigen::MatrixXd::Zero(kRestart + 1, kRestart);
       q.g = Eigen::VectorXd::Zero(kRestart + 1);
       q.g[0] = beta;
@@ -300,10 +317,11 @@ int gmres_block(const RowMat& a, const Precond& m, const Block& b, double tol, B
       spmv_block(a, zb, &wb);
       ++apps;
       for (int c = 0; c < k; ++c) {
-        Column& q = col[c];
+        GmresWork::Column& q = col[c];
         if (!q.run) continue;
-        q.z.push_back(zb.col(c));
-        Eigen::VectorXd w = wb.col(c);
+        q.z[j] = zb.col(c);
+        Eigen::VectorXd& w = q.w;
+        w = wb.col(c);
         for (int i = 0; i <= j; ++i) {  // modified Gram-Schmidt
           q.h(i, j) = w.dot(q.v[i]);
           w -= q.h(i, j) * q.v[i];
@@ -326,11 +344,11 @@ int gmres_block(const RowMat& a, const Precond& m, const Block& b, double tol, B
         if (std::abs(q.g[j + 1]) <= tol * bnorm[c] || hn <= 1e-300)
           q.run = false;
         else
-          q.v.push_back(w / hn);
+          q.v[j + 1] = w / hn;
       }
     }
     for (int c = 0; c < k; ++c) {
-      Column& q = col[c];
+      GmresWork::Column& q = col[c];
       if (q.used == 0) continue;
       const Eigen::VectorXd y =
           q.h.topLeftCorner(q.used, q.used).triangularView<Eigen::Upper>().solve(q.g.head(q.used));
@@ -482,8 +500,9 @@ Status parameterize(const CutMesh& mesh,
   int best_flips = std::numeric_limits<int>::max();
   // The sparsity pattern is the same in every reweighting iteration: order and analyze it once.
   Ldlt ldlt;
-  Precond pre;
-  Block work;
+  thread_local Precond pre;  // kept on the thread, as GmresWork
+  thread_local Block work;
+  thread_local GmresWork gmres_work;
   bool analyzed = false;
   auto factor = [&](const SpMat& m) {
     if (!analyzed) ldlt.analyzePattern(m), analyzed = true;
@@ -587,7 +606,7 @@ Status parameterize(const CutMesh& mesh,
                           "parameterize: preconditioner factorization failed");
           ldlt_solve_block(pre, rhs, &x, &work);
           stats->iterations += solver == ParamOptions::Solver::kGMRESLDLT
-                                   ? gmres_block(a, pre, rhs, tol, &x)
+                                   ? gmres_block(a, pre, rhs, tol, &x, &gmres_work)
                                    : bicgstab_block(a, pre, rhs, tol, &x);
         }
       }
