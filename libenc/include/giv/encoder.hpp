@@ -57,9 +57,9 @@ struct EncoderOptions {
   int stretch_iterations = 3;
   bool largest_component = false;  // keep only the largest component of each frame
   uint32_t fps_num = 30, fps_den = 1;
-  int threads = 2;  // 1: everything on the caller's thread; >= 2: a worker thread
-                    // charts and codes frame t while the caller's thread builds the
-                    // cut graph of frame t+1. x264 always runs single-threaded.
+  int threads = 2;  // 1: everything on the caller's thread; >= 2: the caller's thread builds
+                    // cut graphs while `threads` chart threads chart up to 4 frames ahead and
+                    // commit them in order (coding, writing). x264 always runs single-threaded.
   // x264 preset. veryslow: -9% bytes at equal Hausdorff distance against medium on Samba (128 tier,
   // qp 30-38), for ~6 ms more x264 CPU per frame (charting costs ~0.65 s per frame).
   std::string preset = "veryslow";
@@ -76,8 +76,8 @@ struct EncoderSummary {
   uint64_t total_bytes = 0;          // whole file
   double seconds = 0;                // wall time from create() to finish()
   double seconds_features = 0, seconds_chart = 0, seconds_video = 0;  // summed per stage
-  // threads >= 2: frames charted ahead on a helper thread, and how many of those had to be
-  // charted again because the frame before them changed the boundary allocation.
+  // threads >= 2: frames charted before the previous frame was committed, and how many charts
+  // were made again because a frame before them changed the boundary allocation.
   int charts_ahead = 0, charts_ahead_redone = 0;
 };
 
