@@ -216,12 +216,19 @@ struct Encoder::Impl {
     workers.clear();
   }
 
-  // Whether a first chart computed for `job` is the one the sequential order makes when the
-  // allocation state before it is `p`.
+  // Whether a first chart computed for `job` is the one the sequential order would make after the
+  // allocation state (have_now, alloc_now): speculation's test.
   bool still_valid(const Job& job, const FirstChart& f, bool have_now,
                    const enc::BoundaryAllocation& alloc_now) const {
     const bool reuse = reuse_decision(job, have_now, alloc_now);
     return reuse == f.reuse && (!reuse || same_allocation(alloc_now, f.used));
+  }
+
+  // Whether a first chart is the one the sequential order makes at this commit: decided by
+  // reuse_decision(job), the committer's own rule, whatever speculation assumed.
+  bool commit_valid(const Job& job, const FirstChart& f) const {
+    const bool reuse = reuse_decision(job);
+    return reuse == f.reuse && (!reuse || same_allocation(allocation, f.used));
   }
 
   // The allocation state a slot is predicted to leave, given the one before it (mu held). Unknown
@@ -293,7 +300,7 @@ struct Encoder::Impl {
         committing = true;
         Slot* sl = window.front().get();
         sl->in_commit = true;
-        const bool valid = still_valid(sl->job, sl->first, have_allocation, allocation);
+        const bool valid = commit_valid(sl->job, sl->first);
         sl->out_known = valid && sl->first.status.is_ok();
         if (sl->out_known) sl->out_alloc = sl->first.chart.allocation;
         l.unlock();
