@@ -44,6 +44,22 @@ struct Addition {
   std::vector<double> arc;  // cumulative length from path[0]
 };
 
+// The rotation at nodes: the cyclic order of the cut edges around each node fixes the boundary
+// walk, hence whether the previous frame's interval allocation can be reused. An addition leaving
+// a node with >= 2 cut edges chooses a sector between them, and must leave free one-ring slots
+// beside it for the later additions that go between it and its neighbours; the next frame
+// repeats both (two leaves leaving nearly the same node in nearly the same direction flip
+// otherwise: 82 of pcow's 116 layouts).
+struct Sector {
+  int pred = -1;    // edge_label of the earlier cut edge clockwise-next to the path's first edge
+  int earlier = 0;  // cut edges at the node before this addition
+  int later_cw = 0, later_ccw = 0;  // later edges between it and its earlier cw / ccw neighbour
+  // The other sectors: (earlier edge, later edges in the sector ccw after it), so that a host
+  // vertex whose other side is too narrow for them is not chosen.
+  std::vector<std::pair<int, int>> others;
+  bool needed() const { return earlier >= 2 || (earlier == 1 && later_cw + later_ccw > 0); }
+};
+
 // What the next frame needs to repeat an addition (all distances normalized by sqrt(area)).
 struct AdditionPrior {
   int kind = 0, feature = -1;
@@ -54,6 +70,8 @@ struct AdditionPrior {
   std::vector<double> attach_sig;
   Eigen::Vector3d attach_pos = Eigen::Vector3d::Zero();
   std::vector<std::vector<double>> node_sig;  // interior MRF nodes at fractions k/K from path[0]
+  // Where the path's first edge sat around path[0] (see Sector).
+  Sector sector;
   std::vector<Eigen::Vector3d> node_pos;
   double length = 0;
 };
@@ -82,6 +100,8 @@ struct Frame {
   const std::vector<double>* len = nullptr;
   const FeatureFrame* ff = nullptr;
   const CutGraphOptions* opt = nullptr;
+  bool keep_rotation = false;  // repeat the prior's sectors (Sector) this frame
+  int sectors_forced = 0;      // additions whose free path would have left another sector
   int nv = 0;
   double diag = 1, h = 1;
   int genus = 0;
@@ -174,6 +194,169 @@ void add_hole_loop(Frame* fr, int hole, int attach, int add_index) {
   }
   fr->in_graph[attach] = 1;
   fr->hole_linked[hole] = 1;
+}
+
+// A path kept in its previous sector may be at most this much longer than the free one, and
+// run alongside other paths at this many more vertices (two paths one edge apart squeeze the
+// strip between them in the parameterization: samba-mixed at 125-500 vertices, stretch 1e3-1e4);
+// the whole cut with kept sectors at most kMaxCutHug more than with free ones.
+constexpr double kMaxSectorDetour = 1.25;
+constexpr int kMaxSectorHug = 1;
+constexpr int kMaxCutHug = 1;
+
+// Neighbours of v in ccw order (face orientation); false unless v has one closed fan.
+bool ccw_ring(const Frame& fr, int v, std::vector<int>* ring) {
+  const MeshTopology& topo = *fr.topo;
+  const int b = topo.vf_begin[v], nf = topo.vf_begin[v + 1] - b;
+  if (nf < 3 || nf != topo.degree(v)) return false;
+  std::vector<std::pair<int, int>> next(nf);  // (a, b) for each face (v, a, b)
+  for (int k = 0; k < nf; ++k) {
+    const auto& f = fr.mesh->F[topo.vf_face[b + k]];
+    const int i = f[0] == v ? 0 : (f[1] == v ? 1 : 2);
+    next[k] = {f[(i + 1) % 3], f[(i + 2) % 3]};
+  }
+  ring->assign(1, next[0].first);
+  int cur = next[0].second;
+  for (int s = 1; s < nf; ++s) {
+    ring->push_back(cur);
+    int k = 0;
+    while (k < nf && next[k].first != cur) ++k;
+    if (k == nf) return false;
+    cur = next[k].second;
+  }
+  return cur == (*ring)[0];
+}
+
+// Vertices of `path` after its second one that have a neighbour in the graph other than path[0].
+int hugging(const Frame& fr, const std::vector<int>& path) {
+  int n = 0;
+  for (size_t k = 2; k < path.size(); ++k) {
+    const int v = path[k];
+    for (int r = fr.topo->ring_begin[v]; r < fr.topo->ring_begin[v + 1]; ++r) {
+      const int w = fr.topo->ring_vertex[r];
+      if (fr.in_graph[w] && w != path[0]) {
+        ++n;
+        break;
+      }
+    }
+  }
+  return n;
+}
+
+// Cut vertices (beyond the second of their addition's path) next to another addition's path
+// vertex other than its attachment: the cut-wide count of `hugging`.
+int cut_hugging(const Frame& fr) {
+  std::vector<int> owner(fr.nv, -1);
+  for (size_t j = 0; j < fr.adds.size(); ++j)
+    for (size_t k = 1; k < fr.adds[j].path.size(); ++k) owner[fr.adds[j].path[k]] = int(j);
+  int n = 0;
+  for (size_t j = 0; j < fr.adds.size(); ++j) {
+    const auto& p = fr.adds[j].path;
+    for (size_t k = 2; k < p.size(); ++k) {
+      for (int r = fr.topo->ring_begin[p[k]]; r < fr.topo->ring_begin[p[k] + 1]; ++r) {
+        const int w = fr.topo->ring_vertex[r];
+        if (owner[w] >= 0 && owner[w] != int(j) && w != p[0]) {
+          ++n;
+          break;
+        }
+      }
+    }
+  }
+  return n;
+}
+
+// Frame-independent name of cut edge e at its end v: 4 * addition + (hole loop ? 2 : 0) +
+// (edge leaves v along its addition ? 0 : 1); -1 if e is not cut, -2 on a handle loop (rho0
+// loops are rebuilt every frame, their edges have no stable name).
+int edge_label(const Frame& fr, int e, int v) {
+  if (e < 0 || !fr.cut_edge[e]) return -1;
+  const auto& k = fr.edge_key[e];
+  if (k.first < 0) return -2;
+  return 4 * k.first + (k.second >= 1e7 ? 2 : 0) + (fr.edge_from[e] == v ? 0 : 1);
+}
+
+// The sector addition j (already in the graph) took at its attachment node.
+Sector sector_of(const Frame& fr, int j) {
+  Sector sec;
+  const auto& p = fr.adds[j].path;
+  std::vector<int> ring;
+  if (p.size() < 2 || !ccw_ring(fr, p[0], &ring)) return sec;
+  const int n = static_cast<int>(ring.size());
+  const int iw = static_cast<int>(std::find(ring.begin(), ring.end(), p[1]) - ring.begin());
+  if (iw == n) return sec;
+  std::vector<int> lab(n);
+  for (int i = 0; i < n; ++i) {
+    lab[i] = edge_label(fr, fr.topo->find_edge(p[0], ring[i]), p[0]);
+    if (lab[i] == -2) return sec;
+    if (lab[i] >= 0 && lab[i] / 4 < j) ++sec.earlier;
+  }
+  if (sec.earlier == 0) return sec;
+  for (int dir : {-1, 1}) {  // clockwise, then ccw from the path's first edge
+    int later = 0;
+    for (int s = 1; s < n; ++s) {
+      const int l = lab[((iw + dir * s) % n + n) % n];
+      if (l < 0) continue;
+      if (l / 4 < j) {
+        if (dir < 0) sec.pred = l;
+        break;
+      }
+      ++later;
+    }
+    (dir < 0 ? sec.later_cw : sec.later_ccw) = later;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (lab[i] < 0 || lab[i] / 4 >= j || lab[i] == sec.pred) continue;
+    int later = 0;
+    for (int s = 1; s < n; ++s) {
+      const int l = lab[(i + s) % n];
+      if (l < 0 || l / 4 == j) continue;
+      if (l / 4 < j) break;
+      ++later;
+    }
+    if (later > 0) sec.others.emplace_back(lab[i], later);
+  }
+  return sec;
+}
+
+// Blocks (in `edge_mask`) the edges from v that would not repeat `sec`: outside the sector that
+// follows, ccw, the cut edge labelled sec.pred, or too close to its ends to leave the later
+// additions their slots (dropped if nothing is left). Blocks all of v's edges when that sector is
+// empty or another one lacks room for its later additions (a host vertex that cannot be used);
+// no-op when v's cut edges are not the recorded ones.
+void restrict_sector(const Frame& fr, int v, const Sector& sec, std::vector<char>* edge_mask) {
+  std::vector<int> ring;
+  if (!ccw_ring(fr, v, &ring)) return;
+  const int n = static_cast<int>(ring.size());
+  std::vector<int> lab(n), edge(n);
+  int ip = -1, cut = 0;
+  for (int i = 0; i < n; ++i) {
+    edge[i] = fr.topo->find_edge(v, ring[i]);
+    lab[i] = edge_label(fr, edge[i], v);
+    if (lab[i] == -2) return;
+    if (lab[i] == sec.pred) ip = i;
+    cut += lab[i] >= 0;
+  }
+  if (ip < 0 || cut != sec.earlier) return;
+  int len = 1;  // free slots ccw after pred
+  while (len < n && lab[(ip + len) % n] == -1) ++len;
+  --len;
+  auto block_all = [&] {
+    for (int e : edge)
+      if (e >= 0) (*edge_mask)[e] = 1;
+  };
+  if (len == 0) return block_all();  // the path cannot leave v on that side
+  for (const auto& [label, later] : sec.others) {
+    const int i = static_cast<int>(std::find(lab.begin(), lab.end(), label) - lab.begin());
+    int free = 0;
+    while (i < n && free + 1 < n && lab[(i + free + 1) % n] == -1) ++free;
+    if (i < n && free < later) return block_all();  // no room for the later additions there
+  }
+  const bool fits = len >= sec.later_cw + sec.later_ccw + 1;
+  for (int s = 1; s < n; ++s) {
+    const int i = (ip + s) % n;
+    const bool ok = s <= len && (!fits || (s - 1 >= sec.later_cw && len - s >= sec.later_ccw));
+    if (!ok && edge[i] >= 0) (*edge_mask)[edge[i]] = 1;
+  }
 }
 
 // Classifies where `v` sits in the graph built by the first `count` additions.
@@ -437,7 +620,8 @@ std::vector<double> moat_lengths(const TriMesh& mesh, const MeshTopology& topo,
 // intersection, inside the interval that keeps the previous order along the host.
 int choose_attachment(Frame* fr, const Prior& prior, int j, int tip,
                       const std::vector<int>& tip_sources, const std::vector<char>& blocked_base,
-                      const std::vector<char>& terminal, int* reached) {
+                      const std::vector<char>& terminal, const std::vector<char>& edge_mask,
+                      int* reached) {
   *reached = -1;
   const AdditionPrior& ap = prior.adds[j];
   const double lambda = fr->opt->lambda;
@@ -505,7 +689,7 @@ int choose_attachment(Frame* fr, const Prior& prior, int j, int tip,
   DijkstraQuery q;
   q.sources = tip_sources.empty() ? std::vector<int>{tip} : tip_sources;
   q.blocked_vertex = &blocked;
-  q.blocked_edge = &fr->boundary_edge;
+  q.blocked_edge = &edge_mask;
   q.target = &target;
   q.terminal = &terminal;
   DijkstraResult dr;
@@ -551,10 +735,11 @@ int at_fraction(const std::vector<int>& path, const std::vector<double>& arc, do
 
 // MAP path of Eqs. 5-8 from the attachment `v0` (in the graph) to the tip: Viterbi over K-1
 // interior nodes, then consecutive nodes joined by shortest edge paths that avoid the graph and
-// the path so far. Falls back to the plain shortest path D when a join fails.
+// the path so far. Falls back to the plain shortest path D when a join fails. Edge paths never
+// use the edges in `edge_mask` (the open boundary, and the sector restriction at v0).
 std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
-                          const std::vector<char>& blocked_base,
-                          const std::vector<char>& terminal) {
+                          const std::vector<char>& blocked_base, const std::vector<char>& terminal,
+                          const std::vector<char>& edge_mask) {
   // The tip's unblocked edge-graph distance field is a consistent A* heuristic for every search
   // that ends at the tip (heat fields are not: plain Dijkstra then).
   const std::vector<double>* tip_field = nullptr;
@@ -572,7 +757,7 @@ std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
   DijkstraQuery q;
   q.sources = {v0};
   q.blocked_vertex = &blocked;
-  q.blocked_edge = &fr->boundary_edge;
+  q.blocked_edge = &edge_mask;
   q.target = &target;
   q.terminal = &terminal;
   q.heuristic = tip_field;
@@ -685,7 +870,7 @@ std::vector<int> mrf_path(Frame* fr, const AdditionPrior& ap, int v0, int tip,
     DijkstraQuery sq;
     sq.sources = {path.back()};
     sq.blocked_vertex = &seg_blocked;
-    sq.blocked_edge = &fr->boundary_edge;
+    sq.blocked_edge = &edge_mask;
     sq.target = &seg_target;
     sq.terminal = &terminal;
     if (k == K) {
@@ -741,11 +926,15 @@ std::vector<Eigen::Vector3d> hole_centroids(const Frame& fr) {
 }
 
 // Repeats the previous frame's additions. Returns false (state untouched beyond `fr`) when the
-// structure cannot be repeated.
-bool temporal(Frame* fr, const Prior& prior, double* seconds_match) {
+// structure cannot be repeated, with the reason in `why`.
+bool temporal(Frame* fr, const Prior& prior, double* seconds_match, std::string* why) {
   const auto& ext = fr->ff->extremities;
   const int nh = static_cast<int>(fr->topo->boundary_loops.size());
-  if (prior.adds.size() != ext.size() + nh) return false;
+  auto fail = [&](const char* w) {
+    *why = w;
+    return false;
+  };
+  if (prior.adds.size() != ext.size() + nh) return fail("count");
   const auto centroids = hole_centroids(*fr);
   const std::vector<int> hole_for_add = match_holes(*fr, prior, centroids);
   std::vector<int> pending_tips;
@@ -757,9 +946,9 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match) {
     int tip = -1;
     if (ap.kind == 0) {
       tip = fr->extremity_vertex(ap.feature);
-      if (tip < 0 || fr->in_graph[tip]) return false;
+      if (tip < 0 || fr->in_graph[tip]) return fail("tip");
     } else if (hole_for_add[j] < 0 || fr->hole_linked[hole_for_add[j]]) {
-      return false;
+      return fail("hole");
     }
     for (int t : pending_tips) {
       if (t != tip) others.push_back(t);
@@ -774,37 +963,92 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match) {
       tip_sources = fr->topo->boundary_loops[a.hole];
       for (int v : tip_sources) terminal[v] = 0;
     }
-    const auto t0 = Clock::now();
-    int reached = -1;
-    int v0 = choose_attachment(fr, prior, static_cast<int>(j), tip, tip_sources, blocked, terminal,
-                               &reached);
-    *seconds_match += since(t0);
-    if (v0 < 0) return false;
-    if (ap.kind == 0) {
-      a.path = mrf_path(fr, ap, v0, tip, blocked, terminal);
-      if (a.path.size() < 2 && reached >= 0 && reached != v0) {
-        // The Eq. 9 point cannot reach the tip (hemmed in by the graph): use the
-        // shortest-path intersection, which can by construction.
-        v0 = reached;
-        a.path = mrf_path(fr, ap, v0, tip, blocked, terminal);
+    // Attachment and path with the given edge mask; false with the reason in `w` on failure.
+    auto route = [&](const std::vector<char>& mask, const char** w) {
+      const auto t0 = Clock::now();
+      int reached = -1;
+      int v0 = choose_attachment(fr, prior, static_cast<int>(j), tip, tip_sources, blocked,
+                                 terminal, mask, &reached);
+      *seconds_match += since(t0);
+      if (v0 < 0) {
+        *w = "host";
+        return false;
       }
-    } else {
-      // Shortest path from the attachment to the hole loop (no MRF for holes).
-      std::vector<char> target(fr->nv, 0);
-      for (int v : tip_sources) target[v] = 1;
-      DijkstraQuery q;
-      q.sources = {v0};
-      q.blocked_vertex = &blocked;
-      q.blocked_edge = &fr->boundary_edge;
-      q.target = &target;
-      q.terminal = &terminal;
-      DijkstraResult dr;
-      dijkstra(*fr->topo, *fr->len, q, &dr);
-      if (dr.reached_target >= 0) a.path = dr.path_to(dr.reached_target);
+      if (ap.kind == 0) {
+        a.path = mrf_path(fr, ap, v0, tip, blocked, terminal, mask);
+        if (a.path.size() < 2 && reached >= 0 && reached != v0) {
+          // The Eq. 9 point cannot reach the tip (hemmed in by the graph): use the
+          // shortest-path intersection, which can by construction.
+          v0 = reached;
+          a.path = mrf_path(fr, ap, v0, tip, blocked, terminal, mask);
+        }
+      } else {
+        // Shortest path from the attachment to the hole loop (no MRF for holes).
+        std::vector<char> target(fr->nv, 0);
+        for (int v : tip_sources) target[v] = 1;
+        DijkstraQuery q;
+        q.sources = {v0};
+        q.blocked_vertex = &blocked;
+        q.blocked_edge = &mask;
+        q.target = &target;
+        q.terminal = &terminal;
+        DijkstraResult dr;
+        dijkstra(*fr->topo, *fr->len, q, &dr);
+        a.path.clear();
+        if (dr.reached_target >= 0) a.path = dr.path_to(dr.reached_target);
+      }
+      if (a.path.size() < 2 || a.path.front() != v0) {
+        *w = "path";
+        return false;
+      }
+      classify_attachment(*fr, v0, static_cast<int>(fr->adds.size()), &a);
+      if (a.attach != ap.attach || a.host != ap.host) {
+        *w = "class";
+        return false;
+      }
+      return true;
+    };
+    // Keep the rotation at the attachment node: the first edge leaves it in the previous
+    // frame's sector (at every candidate vertex of the host for an interior attachment).
+    std::vector<char> sector_mask;
+    const int nadds = static_cast<int>(fr->adds.size());
+    if (fr->keep_rotation && ap.sector.needed() &&
+        (ap.attach == kAttachCentre || ap.host < nadds)) {
+      sector_mask = fr->boundary_edge;
+      if (ap.attach == kAttachCentre) {
+        restrict_sector(*fr, fr->centre(), ap.sector, &sector_mask);
+      } else if (ap.attach == kAttachPathInterior && ap.host >= 0) {
+        const auto& hp = fr->adds[ap.host].path;
+        for (size_t k = 1; k + 1 < hp.size(); ++k)
+          restrict_sector(*fr, hp[k], ap.sector, &sector_mask);
+      } else if ((ap.attach == kAttachPathStart || ap.attach == kAttachPathEnd) && ap.host >= 0) {
+        const auto& hp = fr->adds[ap.host].path;
+        restrict_sector(*fr, ap.attach == kAttachPathStart ? hp.front() : hp.back(), ap.sector,
+                        &sector_mask);
+      } else {
+        sector_mask.clear();  // handle loops: no stable edge names
+      }
     }
-    if (a.path.size() < 2 || a.path.front() != v0) return false;
-    classify_attachment(*fr, v0, static_cast<int>(fr->adds.size()), &a);
-    if (a.attach != ap.attach || a.host != ap.host) return false;
+    // In the sector first, then free: a sector the path can only reach by a detour (around a
+    // tip, alongside another path) costs more in stretch than the new layout saves.
+    const char* w = "";
+    const bool kept = !sector_mask.empty() && route(sector_mask, &w);
+    if (kept) {
+      Addition in_sector = a;
+      const char* w2 = "";
+      if (route(fr->boundary_edge, &w2)) {
+        const int e0 = fr->topo->find_edge(a.path[0], a.path[1]);
+        fr->sectors_forced += e0 >= 0 && sector_mask[e0];
+        if (arc_of(*fr, a.path).back() * kMaxSectorDetour >= arc_of(*fr, in_sector.path).back() &&
+            hugging(*fr, a.path) + kMaxSectorHug >= hugging(*fr, in_sector.path)) {
+          a = std::move(in_sector);
+        }
+      } else {
+        a = std::move(in_sector);
+      }
+    } else if (!route(fr->boundary_edge, &w)) {
+      return fail(w);
+    }
     a.arc = arc_of(*fr, a.path);
     const int idx = static_cast<int>(fr->adds.size());
     add_path_to_graph(fr, a.path, idx);
@@ -827,8 +1071,10 @@ Prior make_prior(const Frame& fr, const CutGraph& cut) {
   p.key = cut.structure_key;
   const auto centroids = hole_centroids(fr);
   const int K = std::max(2, fr.opt->mrf_nodes);
-  for (const auto& a : fr.adds) {
+  for (size_t j = 0; j < fr.adds.size(); ++j) {
+    const Addition& a = fr.adds[j];
     AdditionPrior ap;
+    ap.sector = sector_of(fr, static_cast<int>(j));
     ap.kind = a.kind;
     ap.feature = a.feature;
     if (a.kind == 1) ap.hole_centroid = centroids[a.hole];
@@ -1086,6 +1332,7 @@ struct CutGraphBuilder::Impl {
   CutGraphOptions opt;
   FeatureTracker tracker;
   Prior prior;
+  int rotation_age = 0;  // frames with the current structure and rotation (rotation_period)
   uint64_t last_key = 0;
   bool have_key = false;
   // Connectivity cache.
@@ -1120,6 +1367,7 @@ const CutGraphOptions& CutGraphBuilder::options() const {
 void CutGraphBuilder::reset() {
   impl_->tracker.reset();
   impl_->prior = Prior();
+  impl_->rotation_age = 0;
   impl_->have_key = false;
   impl_->topo.reset();
   impl_->mu.reset();
@@ -1238,6 +1486,8 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   fr.len = &search_len;
   fr.ff = &ff;
   fr.opt = &opt;
+  const bool free_rotation = opt.rotation_period > 0 && im.rotation_age >= opt.rotation_period;
+  fr.keep_rotation = opt.keep_rotation && !free_rotation;
   fr.nv = static_cast<int>(mesh.V.size());
   fr.diag = std::max(bbox_diagonal(mesh), 1e-300);
   double hsum = 0;
@@ -1323,11 +1573,35 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   std::vector<int> ids = {0};
   for (const auto& e : ff.extremities) ids.push_back(e.id);
   bool done = false;
-  if (opt.temporal && prior.valid && prior.genus == genus && prior.feature_ids == ids &&
-      prior.holes == static_cast<int>(topo.boundary_loops.size())) {
+  std::string change;
+  if (!opt.temporal || !prior.valid) {
+    change = "first";
+  } else if (prior.genus != genus) {
+    change = "genus";
+  } else if (prior.holes != static_cast<int>(topo.boundary_loops.size())) {
+    change = "holes";
+  } else if (prior.feature_ids != ids) {
+    change = prior.feature_ids.size() == ids.size()
+                 ? std::string("features")
+                 : "features " + std::to_string(prior.feature_ids.size() - 1) + "->" +
+                       std::to_string(ids.size() - 1);
+  } else {
     double sm = 0;
-    done = temporal(&fr, prior, &sm);
+    std::string why;
+    const Frame start = fr;
+    done = temporal(&fr, prior, &sm, &why);
+    if (done && fr.sectors_forced > 0) {
+      // Kept sectors that squeeze paths together anywhere in the cut (a later path pressed
+      // against an earlier one that kept its side) cost more than the new layout: compare with
+      // the free rotation.
+      Frame alt = start;
+      alt.keep_rotation = false;
+      std::string alt_why;
+      if (temporal(&alt, prior, &sm, &alt_why) && cut_hugging(alt) + kMaxCutHug < cut_hugging(fr))
+        fr = std::move(alt);
+    }
     st.seconds_match = sm;
+    change = done ? "graph" : "attach:" + why;
     if (!done) GIV_RETURN_IF_ERROR(init_graph());
   }
   st.temporal_used = done;
@@ -1344,6 +1618,7 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
 
   // ---- commit
   st.structure_changed = !impl_->have_key || impl_->last_key != cg.structure_key;
+  if (st.structure_changed) st.change = impl_->have_key ? change : "first";
   impl_->last_key = cg.structure_key;
   impl_->have_key = true;
   impl_->tracker = std::move(trial);
@@ -1357,7 +1632,14 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
     im.mu = mu_sp;
     im.cache_len = len;  // lengths mu was computed with
   }
-  if (opt.temporal) impl_->prior = make_prior(fr, cg);
+  if (opt.temporal) {
+    Prior next = make_prior(fr, cg);
+    bool same = !st.structure_changed && next.adds.size() == im.prior.adds.size();
+    for (size_t j = 0; same && j < next.adds.size(); ++j)
+      same = next.adds[j].sector.pred == im.prior.adds[j].sector.pred;
+    im.rotation_age = same && !free_rotation ? im.rotation_age + 1 : 1;
+    im.prior = std::move(next);
+  }
   *out = std::move(cg);
   st.seconds_total = since(t_start);
   if (stats) *stats = st;

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "cut_graph.hpp"
@@ -25,9 +26,17 @@
 namespace giv::enc {
 
 struct CutGraphOptions {
-  bool temporal = true;       // temporal priors (false: greedy every frame, lambda ignored)
-  double lambda = 0.5;        // Eq. 9 and MRF weight of the t-1 prior vs the current shortest path
-  double persistence = 0.05;  // extremity threshold on normalized mu
+  bool temporal = true;  // temporal priors (false: greedy every frame, lambda ignored)
+  double lambda = 0.5;   // Eq. 9 and MRF weight of the t-1 prior vs the current shortest path
+  // Temporal mode: each path leaves its attachment node in the previous frame's sector (between
+  // the same neighbouring cut edges), so the rotation at nodes and the boundary walk repeat.
+  bool keep_rotation = true;
+  // > 0: after this many frames with the same structure and rotation, one frame is built with a
+  // free rotation. The encoder passes its GOP, where the segment restarts with an IDR anyway: the
+  // rotation kept since then may no longer be the natural one (Samba frames 100-160: Hausdorff
+  // 0.2-0.5% of the diagonal higher than with the rotation a free cut takes).
+  int rotation_period = 0;
+  double persistence = 0.05;     // extremity threshold on normalized mu
   double mu_base_coeff = 0.005;  // base spacing r = sqrt(coeff * area)
   int mu_max_bases = 16;  // cap on mu bases (each is one Dijkstra); 12-256 give the same tips
   int max_extremities = 16;
@@ -60,8 +69,12 @@ struct CutGraphStats {
   int bases = 0;
   double cut_length = 0;
   bool structure_changed = false;  // structure_key differs from the previous frame's
-  bool temporal_used = false;      // this frame followed the previous one's additions
-  bool mu_reused = false;          // mu taken from an earlier frame with the same connectivity
+  // Why the previous frame's additions were not repeated (set when structure_changed): "first",
+  // "genus", "holes", "features a->b" (extremity count; "features" if only ids differ),
+  // "attach:<what>" (temporal construction failed), "graph" (repeated, yet another key).
+  std::string change;
+  bool temporal_used = false;  // this frame followed the previous one's additions
+  bool mu_reused = false;      // mu taken from an earlier frame with the same connectivity
   double seconds_mu = 0, seconds_features = 0, seconds_match = 0, seconds_paths = 0;
   double seconds_total = 0;
 };
