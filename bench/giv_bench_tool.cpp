@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -113,10 +114,15 @@ int cmd_encode(int argc, char** argv) {
   std::sort(stats.begin(), stats.end(), [](auto& a, auto& b) { return a.frame < b.frame; });
   double mse_sum = 0;
   int mse_n = 0, layouts = 0;
+  std::map<std::string, int> changes;  // new layouts by FrameStats::layout_change
   for (const auto& s : stats) {
     if (s.temporal_mse_8bit >= 0) mse_sum += s.temporal_mse_8bit, ++mse_n;
     layouts += s.new_layout;
+    if (s.new_layout) ++changes[s.layout_change];
   }
+  std::string change_json;
+  for (const auto& [why, n] : changes)
+    change_json += (change_json.empty() ? "\"" : ", \"") + why + "\": " + std::to_string(n);
   std::string esc;
   for (char c : error)
     esc += (c == '"' || c == '\\') ? std::string("\\") + c
@@ -125,11 +131,11 @@ int cmd_encode(int argc, char** argv) {
       "{\"ok\": %s, \"error\": \"%s\", \"frames_in\": %zu, \"frames_encoded\": %zu, \"bytes\": "
       "%llu, "
       "\"seconds\": %.4f, \"read_seconds\": %.4f, \"fps\": %.4f, \"temporal_mse_8bit_mean\": %.6g, "
-      "\"new_layouts\": %d, \"temporal_mse_8bit\": [",
+      "\"new_layouts\": %d, \"layout_changes\": {%s}, \"temporal_mse_8bit\": [",
       error.empty() ? "true" : "false", esc.c_str(), files.size(), stats.size(),
       static_cast<unsigned long long>(bytes), seconds, read_seconds,
       stats.empty() ? 0.0 : stats.size() / (seconds - read_seconds), mse_n ? mse_sum / mse_n : -1.0,
-      layouts);
+      layouts, change_json.c_str());
   for (size_t i = 0; i < stats.size(); ++i)
     std::printf("%s%.6g", i ? ", " : "", stats[i].temporal_mse_8bit);
   std::printf("]}\n");

@@ -227,7 +227,10 @@ struct Encoder::Impl {
   }
 
   bool reuse_decision(const Job& job) const {
-    return opt.temporal && have_allocation && allocation.structure_key == job.cut.structure_key;
+    // Renewed when the GOP restarts the segment (an IDR anyway): kept longer, an allocation drifts
+    // away from the path lengths (Samba, 80 frames on one: Hausdorff up to +1% of the diagonal).
+    return opt.temporal && have_allocation && allocation.structure_key == job.cut.structure_key &&
+           int(seg_images.size()) < opt.gop;
   }
 
   FirstChart first_chart(const Job& job, bool reuse, const enc::BoundaryAllocation& alloc) const {
@@ -265,6 +268,7 @@ struct Encoder::Impl {
       // The previous frame's interval allocation may not fit this frame: start a fresh layout.
       chart = enc::ChartResult();
       cs = enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &chart);
+      job.stats.layout_change = "chart";
     } else if (cs.is_ok() && chart.stats.allocation_reused && prev_stretch > 0 &&
                chart.stats.stretch_l2 > kStretchJump * prev_stretch) {
       // The kept allocation no longer suits this frame's path lengths (a branch node slid along
@@ -273,9 +277,12 @@ struct Encoder::Impl {
       if (enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &fresh).is_ok() &&
           fresh.stats.stretch_l2 < chart.stats.stretch_l2) {
         chart = std::move(fresh);
+        job.stats.layout_change = "stretch";
       }
     }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
+    if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
+      job.stats.layout_change = "walk";
     prev_stretch = chart.stats.stretch_l2;
     if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {
       return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) +
@@ -316,10 +323,14 @@ struct Encoder::Impl {
         last_layout.id = next_layout_id++;
         have_last_layout = true;
         job.stats.new_layout = true;
+        if (summary.layouts == 0) job.stats.layout_change = "first";
+        if (job.stats.layout_change.empty())
+          job.stats.layout_change = reuse ? "other" : (opt.temporal ? "gop" : "baseline");
         ++summary.layouts;
       }
       seg_layout = last_layout;
     }
+    if (!job.stats.new_layout) job.stats.layout_change.clear();
     seg_images.push_back(std::move(chart.images));
     job.stats.seconds_total += job.stats.seconds_chart;
     if (opt.progress) opt.progress(job.stats);
@@ -478,6 +489,7 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   enc::CutGraphOptions cg;
   cg.temporal = o.temporal;
   cg.threads = std::max(1, o.threads);
+  cg.rotation_period = o.gop;
   impl->builder = std::make_unique<enc::CutGraphBuilder>(cg);
   impl->chart_options.grid_sizes = o.tiers;
   impl->chart_options.stretch_iterations = o.stretch_iterations;
@@ -537,6 +549,7 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   }
   const double t_cut = since(t1);
   FrameStats& st = job.stats;
+  if (cgs.structure_changed) st.layout_change = "structure:" + cgs.change;
   st.frame = job.frame;
   st.source_name = source_name;
   st.vertices = int(job.mesh.V.size());

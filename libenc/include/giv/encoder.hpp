@@ -29,6 +29,10 @@ struct FrameStats {
   double cut_length = 0;        // total 3D length of the cut paths
   double stretch = 0;           // parameterization stretch reported by the chart (tier 0)
   bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
+  // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
+  // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
+  // "gop" (allocation renewed where the GOP restarts the segment).
+  std::string layout_change;
   double seconds_features = 0, seconds_cut_graph = 0, seconds_chart = 0, seconds_total = 0;
   // MSE between this frame's tier-0 geometry image and the previous frame's, per coordinate, in
   // 8-bit pixel units (the step is the larger frame's bounding-box side / 255); -1 for frame 0.
