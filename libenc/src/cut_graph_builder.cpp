@@ -101,7 +101,6 @@ struct Frame {
   const FeatureFrame* ff = nullptr;
   const CutGraphOptions* opt = nullptr;
   bool keep_rotation = false;  // repeat the prior's sectors (Sector) this frame
-  int sectors_forced = 0;      // additions whose free path would have left another sector
   int nv = 0;
   double diag = 1, h = 1;
   int genus = 0;
@@ -196,13 +195,11 @@ void add_hole_loop(Frame* fr, int hole, int attach, int add_index) {
   fr->hole_linked[hole] = 1;
 }
 
-// A path kept in its previous sector may be at most this much longer than the free one, and
-// run alongside other paths at this many more vertices (two paths one edge apart squeeze the
-// strip between them in the parameterization: samba-mixed at 125-500 vertices, stretch 1e3-1e4);
-// the whole cut with kept sectors at most kMaxCutHug more than with free ones.
-constexpr double kMaxSectorDetour = 1.25;
-constexpr int kMaxSectorHug = 1;
-constexpr int kMaxCutHug = 1;
+// A path kept in its previous sector may be at most this much longer than the free one. Forcing
+// a side costs a detour or runs two paths one edge apart, which squeezes the strip between them in
+// the parameterization (samba-mixed at 125-500 vertices: stretch 1e3-1e4, Hausdorff max 8.1% of
+// the diagonal without a limit, 7.8% with 1.25, 5.1% with 1.05; Samba has no such detours).
+constexpr double kMaxSectorDetour = 1.05;
 
 // Neighbours of v in ccw order (face orientation); false unless v has one closed fan.
 bool ccw_ring(const Frame& fr, int v, std::vector<int>* ring) {
@@ -225,44 +222,6 @@ bool ccw_ring(const Frame& fr, int v, std::vector<int>* ring) {
     cur = next[k].second;
   }
   return cur == (*ring)[0];
-}
-
-// Vertices of `path` after its second one that have a neighbour in the graph other than path[0].
-int hugging(const Frame& fr, const std::vector<int>& path) {
-  int n = 0;
-  for (size_t k = 2; k < path.size(); ++k) {
-    const int v = path[k];
-    for (int r = fr.topo->ring_begin[v]; r < fr.topo->ring_begin[v + 1]; ++r) {
-      const int w = fr.topo->ring_vertex[r];
-      if (fr.in_graph[w] && w != path[0]) {
-        ++n;
-        break;
-      }
-    }
-  }
-  return n;
-}
-
-// Cut vertices (beyond the second of their addition's path) next to another addition's path
-// vertex other than its attachment: the cut-wide count of `hugging`.
-int cut_hugging(const Frame& fr) {
-  std::vector<int> owner(fr.nv, -1);
-  for (size_t j = 0; j < fr.adds.size(); ++j)
-    for (size_t k = 1; k < fr.adds[j].path.size(); ++k) owner[fr.adds[j].path[k]] = int(j);
-  int n = 0;
-  for (size_t j = 0; j < fr.adds.size(); ++j) {
-    const auto& p = fr.adds[j].path;
-    for (size_t k = 2; k < p.size(); ++k) {
-      for (int r = fr.topo->ring_begin[p[k]]; r < fr.topo->ring_begin[p[k] + 1]; ++r) {
-        const int w = fr.topo->ring_vertex[r];
-        if (owner[w] >= 0 && owner[w] != int(j) && w != p[0]) {
-          ++n;
-          break;
-        }
-      }
-    }
-  }
-  return n;
 }
 
 // Frame-independent name of cut edge e at its end v: 4 * addition + (hole loop ? 2 : 0) +
@@ -1036,14 +995,8 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match, std::string*
     if (kept) {
       Addition in_sector = a;
       const char* w2 = "";
-      if (route(fr->boundary_edge, &w2)) {
-        const int e0 = fr->topo->find_edge(a.path[0], a.path[1]);
-        fr->sectors_forced += e0 >= 0 && sector_mask[e0];
-        if (arc_of(*fr, a.path).back() * kMaxSectorDetour >= arc_of(*fr, in_sector.path).back() &&
-            hugging(*fr, a.path) + kMaxSectorHug >= hugging(*fr, in_sector.path)) {
-          a = std::move(in_sector);
-        }
-      } else {
+      if (!route(fr->boundary_edge, &w2) ||
+          arc_of(*fr, a.path).back() * kMaxSectorDetour >= arc_of(*fr, in_sector.path).back()) {
         a = std::move(in_sector);
       }
     } else if (!route(fr->boundary_edge, &w)) {
@@ -1588,18 +1541,7 @@ Status CutGraphBuilder::build(const TriMesh& mesh, CutGraph* out, CutGraphStats*
   } else {
     double sm = 0;
     std::string why;
-    const Frame start = fr;
     done = temporal(&fr, prior, &sm, &why);
-    if (done && fr.sectors_forced > 0) {
-      // Kept sectors that squeeze paths together anywhere in the cut (a later path pressed
-      // against an earlier one that kept its side) cost more than the new layout: compare with
-      // the free rotation.
-      Frame alt = start;
-      alt.keep_rotation = false;
-      std::string alt_why;
-      if (temporal(&alt, prior, &sm, &alt_why) && cut_hugging(alt) + kMaxCutHug < cut_hugging(fr))
-        fr = std::move(alt);
-    }
     st.seconds_match = sm;
     change = done ? "graph" : "attach:" + why;
     if (!done) GIV_RETURN_IF_ERROR(init_graph());
