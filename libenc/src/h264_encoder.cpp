@@ -9,6 +9,7 @@ extern "C" {
 }
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace giv::enc {
@@ -43,6 +44,40 @@ void strip_sei_into(const uint8_t* d, size_t n, std::vector<uint8_t>* out) {
 
 }  // namespace
 
+void mb_qp_offsets(const PlanarImage& img, double strength, double max_offset,
+                   std::vector<float>* out) {
+  const int w = img.width, h = img.height, mbx = (w + 15) / 16, mby = (h + 15) / 16;
+  out->assign(size_t(mbx) * mby, 0.f);
+  if (!(strength > 0) || w < 1 || h < 1) return;
+  auto dist = [&](size_t a, size_t b) {
+    double d2 = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double e = double(img.plane[c][a]) - double(img.plane[c][b]);
+      d2 += e * e;
+    }
+    return std::sqrt(d2);
+  };
+  std::vector<double> step(out->size(), 0.0);  // largest sample step per macroblock
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = size_t(y) * w + x;
+      double s = 0;
+      if (x > 0) s = std::max(s, dist(i, i - 1));
+      if (x + 1 < w) s = std::max(s, dist(i, i + 1));
+      if (y > 0) s = std::max(s, dist(i, i - w));
+      if (y + 1 < h) s = std::max(s, dist(i, i + w));
+      double& m = step[size_t(y / 16) * mbx + x / 16];
+      m = std::max(m, s);
+    }
+  std::vector<double> sorted = step;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double ref = std::max(sorted[sorted.size() / 2], 1e-9);
+  for (size_t i = 0; i < step.size(); ++i) {
+    const double o = -strength * std::log2(std::max(step[i], 1e-9) / ref);
+    (*out)[i] = float(std::clamp(o, -max_offset, max_offset));
+  }
+}
+
 bool annexb_has_idr(const uint8_t* data, size_t size) {
   bool idr = false;
   for_each_nal(data, size, [&](int type, const uint8_t*, size_t) { idr |= type == 5; });
@@ -56,6 +91,7 @@ struct H264Encoder::Impl {
   AVPacket* pkt = nullptr;
   int64_t next_pts = 0;
   bool flushed = false;
+  bool offsets = false;  // per-macroblock quantizer offsets (mb_offset_strength)
 
   ~Impl() {
     av_packet_free(&pkt);
@@ -143,7 +179,20 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
   GIV_RETURN_IF_ERROR(set("preset", o.preset.c_str()));
   GIV_RETURN_IF_ERROR(set("tune", "psnr"));  // psy off: the three planes get equal quality
   GIV_RETURN_IF_ERROR(set("forced-idr", "1"));
-  if (o.lossless || o.rate == H264Options::Rate::kQp) {
+  // x264 ignores quant offsets at constant qp (it turns AQ off). Constant rate factor with qcomp 1
+  // and no mb-tree gives the same quantizer per frame type (bit-identical output when all offsets
+  // are 0), except that the first I picture is not lowered by ipratio: encode() adds that offset.
+  // AQ must be on for the offsets to apply: a negligible strength (< 0.002 qp); subme 10 (QP-RD,
+  // which needs AQ) would move the quantizers itself, so it stays at 9 as at constant qp.
+  const int crf = o.qp - 6 * (o.bit_depth - 8);
+  impl->offsets =
+      !o.lossless && o.rate == H264Options::Rate::kQp && o.mb_offset_strength > 0 && crf >= 0;
+  std::string extra;
+  if (impl->offsets) {
+    GIV_RETURN_IF_ERROR(set("crf", std::to_string(crf).c_str()));
+    extra = ":qcomp=1:mbtree=0:aq-mode=1:aq-strength=0.0001";
+    if (o.preset == "veryslow" || o.preset == "placebo") extra += ":subme=9";
+  } else if (o.lossless || o.rate == H264Options::Rate::kQp) {
     GIV_RETURN_IF_ERROR(set("qp", std::to_string(o.lossless ? 0 : o.qp).c_str()));
   } else if (o.rate == H264Options::Rate::kCrf) {
     char buf[32];
@@ -153,7 +202,7 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
     c->bit_rate = int64_t(o.bitrate_kbps) * 1000;
   }
   // scenecut off: no spontaneous I/IDR inside a segment; sliced threads off for determinism.
-  GIV_RETURN_IF_ERROR(set("x264-params", "scenecut=0:sliced-threads=0:log=-1"));
+  GIV_RETURN_IF_ERROR(set("x264-params", ("scenecut=0:sliced-threads=0:log=-1" + extra).c_str()));
 
   const int r = avcodec_open2(c, codec, nullptr);
   if (r < 0) return codec_error("avcodec_open2", r);
@@ -192,6 +241,30 @@ Status H264Encoder::encode(const PlanarImage& img, bool force_idr, std::vector<A
         uint8_t* d = m.frame->data[p] + size_t(y) * m.frame->linesize[p];
         for (int x = 0; x < img.width; ++x) d[x] = uint8_t(std::min(s[x], maxv));
       }
+    }
+  }
+  av_frame_remove_side_data(m.frame, AV_FRAME_DATA_REGIONS_OF_INTEREST);
+  if (m.offsets) {
+    // libavcodec hands regions of interest to x264 as quant offsets: one region per macroblock.
+    std::vector<float> off;
+    mb_qp_offsets(img, m.opt.mb_offset_strength, m.opt.mb_offset_max, &off);
+    if (force_idr || m.next_pts == 0) {
+      const float ipratio = float(6 * std::log2(1.4));  // x264's default ipratio, as at constant qp
+      for (float& v : off) v -= ipratio;
+    }
+    AVFrameSideData* sd = av_frame_new_side_data(m.frame, AV_FRAME_DATA_REGIONS_OF_INTEREST,
+                                                 off.size() * sizeof(AVRegionOfInterest));
+    if (!sd) return Status(StatusCode::kInternal, "h264: out of memory");
+    auto* roi = reinterpret_cast<AVRegionOfInterest*>(sd->data);
+    const int mbx = (img.width + 15) / 16;
+    const int qp_range = 51 + 6 * (m.opt.bit_depth - 8);  // qoffset 1 means +qp_range
+    for (size_t i = 0; i < off.size(); ++i) {
+      roi[i].self_size = sizeof(AVRegionOfInterest);
+      roi[i].left = int(i % mbx) * 16;
+      roi[i].top = int(i / mbx) * 16;
+      roi[i].right = roi[i].left + 16;
+      roi[i].bottom = roi[i].top + 16;
+      roi[i].qoffset = AVRational{int(std::lround(off[i] * 1000)), qp_range * 1000};
     }
   }
   m.frame->pts = m.next_pts++;

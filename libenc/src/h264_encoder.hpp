@@ -33,6 +33,11 @@ struct H264Options {
   // distance on Samba (qp 30-38).
   int b_frames = 0;
   bool strip_sei = true;  // drop SEI NAL units (x264's option banner): not needed for decoding
+  // kQp only (lossy): per-macroblock quantizer offsets from the picture (mb_qp_offsets), so that
+  // macroblocks with long 3D steps between samples (limb tips: the Hausdorff maxima) get a finer
+  // quantizer. 0 = one quantizer per frame type. The decoder is unaffected (plain H.264).
+  double mb_offset_strength = 0;
+  double mb_offset_max = 6;  // clamp of the offsets, in qp units
 };
 
 // One coded picture: an H.264 access unit in Annex B byte-stream format.
@@ -76,6 +81,13 @@ class H264Encoder {
 // when options.b_frames == 0). The convenience path used by the GIV encoder per segment and tier.
 Status encode_gop(const H264Options& options, const std::vector<const PlanarImage*>& images,
                   std::vector<AccessUnit>* out);
+
+// Per-macroblock quantizer offsets (16x16 macroblocks in raster order, (w+15)/16 per row) from
+// the picture alone, with X, Y, Z in the three planes: each sample's step is the largest 3D
+// distance to a 4-neighbour; a macroblock's offset is -strength * log2(its largest step / the
+// median over macroblocks of that), clamped to [-max_offset, max_offset].
+void mb_qp_offsets(const PlanarImage& image, double strength, double max_offset,
+                   std::vector<float>* out);
 
 // Annex B helpers (also used by tests).
 // Calls fn(nal_type, begin, size) for every NAL unit (start code excluded) in `data`.

@@ -158,6 +158,73 @@ TEST(H264Encoder, RateModes) {
   EXPECT_LT(abr, lossless);
 }
 
+// Planes that are linear ramps moving with t: every sample step (and so every macroblock's
+// largest step) is the same, and mb_qp_offsets gives 0 everywhere.
+PlanarImage make_ramp(int w, int h, int t) {
+  PlanarImage im;
+  im.width = w;
+  im.height = h;
+  for (int p = 0; p < 3; ++p) {
+    im.plane[p].resize(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        im.plane[p][size_t(y) * w + x] = uint16_t(100 + (3 + p) * x + (2 + p) * y + 5 * t);
+  }
+  return im;
+}
+
+TEST(MbQpOffsets, FollowTheLargestStepPerMacroblock) {
+  std::vector<float> off;
+  PlanarImage im = make_ramp(40, 36, 0);  // 3 x 3 macroblocks, partial ones at the right/bottom
+  mb_qp_offsets(im, 3, 6, &off);
+  ASSERT_EQ(off.size(), 9u);
+  for (float v : off) EXPECT_EQ(v, 0.f);
+  mb_qp_offsets(im, 0, 6, &off);  // strength 0: no offsets
+  for (float v : off) EXPECT_EQ(v, 0.f);
+  // 6 x 6 macroblocks: steps 4x longer inside macroblock (1, 1) give -3 log2(4) = -6; 16x longer in
+  // (4, 0) give -12, clamped to -8. Their neighbours' edge samples see the long steps too; the
+  // median macroblock is an untouched one (offset 0).
+  im = make_ramp(96, 96, 0);
+  for (int p = 0; p < 3; ++p)
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 96; ++x) {
+        int v = 100 + x + y;
+        if (x >= 16 && x < 32 && y >= 16 && y < 32) v += 3 * ((x + y) % 2);
+        if (x >= 64 && x < 80 && y < 16) v += 15 * ((x + y) % 2);
+        im.plane[p][size_t(y) * 96 + x] = uint16_t(v);
+      }
+  mb_qp_offsets(im, 3, 8, &off);
+  ASSERT_EQ(off.size(), 36u);
+  EXPECT_NEAR(off[1 * 6 + 1], -6.f, 1e-4);
+  EXPECT_EQ(off[0 * 6 + 4], -8.f);
+  EXPECT_LT(off[1 * 6 + 2], 0.f);  // edge samples next to (1, 1)
+  EXPECT_EQ(off[0], 0.f);
+  EXPECT_EQ(off[5 * 6 + 5], 0.f);
+}
+
+// With every offset 0 the constant-rate-factor configuration that carries the offsets codes the
+// same bitstream as constant qp, IDR (ipratio) and B-frames (pbratio) included.
+TEST(H264Encoder, ZeroMacroblockOffsetsMatchConstantQp) {
+  std::vector<PlanarImage> ims;
+  for (int t = 0; t < 9; ++t) ims.push_back(make_ramp(48, 32, t));
+  std::vector<const PlanarImage*> ptrs;
+  for (const auto& im : ims) ptrs.push_back(&im);
+  for (const char* preset : {"medium", "veryslow"}) {
+    H264Options o;
+    o.width = 48;
+    o.height = 32;
+    o.qp = 30;
+    o.b_frames = 3;
+    o.preset = preset;
+    std::vector<AccessUnit> plain, with;
+    ASSERT_TRUE(encode_gop(o, ptrs, &plain).is_ok());
+    o.mb_offset_strength = 3;
+    ASSERT_TRUE(encode_gop(o, ptrs, &with).is_ok());
+    ASSERT_EQ(plain.size(), with.size());
+    for (size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(plain[i].bytes, with[i].bytes) << preset;
+  }
+}
+
 #ifdef GIV_HAVE_AVCODEC_ADAPTER
 
 // Decodes access units through the adapter into planar images.
@@ -218,6 +285,41 @@ double plane_mse(const PlanarImage& a, const PlanarImage& b, int p) {
     s += d * d;
   }
   return s / a.plane[p].size();
+}
+
+// Offsets reach x264: the rough macroblock is coded more finely than at constant qp.
+TEST(H264Encoder, MacroblockOffsetsRefineLongSteps) {
+  std::vector<PlanarImage> ims;
+  for (int t = 0; t < 4; ++t) {
+    PlanarImage im = make_image(64, 64, 10, t, 41);
+    for (int p = 0; p < 3; ++p)
+      for (int y = 16; y < 32; ++y)
+        for (int x = 16; x < 32; ++x)
+          im.plane[p][size_t(y) * 64 + x] += uint16_t(40 * ((x * y + t) % 3));
+    ims.push_back(std::move(im));
+  }
+  std::vector<const PlanarImage*> ptrs;
+  for (const auto& im : ims) ptrs.push_back(&im);
+  auto mb_error = [&](double strength) {
+    H264Options o;
+    o.width = o.height = 64;
+    o.qp = 36;
+    o.mb_offset_strength = strength;
+    std::vector<AccessUnit> aus;
+    EXPECT_TRUE(encode_gop(o, ptrs, &aus).is_ok());
+    const auto dec = decode_all(aus, 10);
+    double e = 0;
+    for (size_t f = 0; f < dec.size() && f < ims.size(); ++f)
+      for (int p = 0; p < 3; ++p)
+        for (int y = 16; y < 32; ++y)
+          for (int x = 16; x < 32; ++x) {
+            const double d =
+                double(dec[f].plane[p][size_t(y) * 64 + x]) - ims[f].plane[p][size_t(y) * 64 + x];
+            e += d * d;
+          }
+    return e;
+  };
+  EXPECT_LT(mb_error(3), 0.5 * mb_error(0));
 }
 
 class LosslessTest : public ::testing::TestWithParam<int> {};
