@@ -21,6 +21,39 @@ double snap(double s) {
 
 }  // namespace
 
+namespace {
+// Which canonical ends of segment i's path are leaves (the walk turns back on the mate there).
+void leaf_ends(const fmt::TierLayout& tier, size_t i, bool* start, bool* end) {
+  const size_t n = tier.segments.size();
+  const auto& seg = tier.segments[i];
+  const bool walk_end = n > 1 && tier.segments[(i + 1) % n].path == seg.path;
+  const bool walk_start = n > 1 && tier.segments[(i + n - 1) % n].path == seg.path;
+  *start = seg.reversed ? walk_end : walk_start;
+  *end = seg.reversed ? walk_start : walk_end;
+}
+}  // namespace
+
+double tip_warp(const fmt::TierLayout& tier, size_t i, double t) {
+  const double a = kTipWarp;
+  if (t <= 0 || t >= 1) return t;
+  bool s, e;
+  leaf_ends(tier, i, &s, &e);
+  if (s && e) return t - a * t * (1 - t) * (1 - 2 * t);
+  if (e) return t + a * t * (1 - t);
+  if (s) return t - a * t * (1 - t);
+  return t;
+}
+
+double tip_unwarp(const fmt::TierLayout& tier, size_t i, double f) {
+  if (f <= 0 || f >= 1) return f;
+  double lo = 0, hi = 1;  // tip_warp is increasing (kTipWarp < 1)
+  for (int it = 0; it < 64; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (tip_warp(tier, i, mid) < f ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 Status allocate_intervals(const std::vector<double>& path_length,
                           const std::vector<int>& multiplicity, uint32_t perimeter,
                           std::vector<uint32_t>* intervals) {
@@ -200,7 +233,7 @@ int insert_corner_vertices(CutOpenResult* cut, const std::vector<fmt::TierLayout
       for (uint32_t corner = 0; corner < 4 * l; corner += l) {
         if (corner <= seg.start || corner >= seg.start + seg.length) continue;
         const uint32_t j = corner - seg.start;
-        const double f = double(seg.reversed ? seg.length - j : j) / n;  // canonical fraction
+        const double f = tip_warp(tier, i, double(seg.reversed ? seg.length - j : j) / n);
         // Boundary edge of the segment whose canonical fractions bracket f.
         size_t k = 0;
         const size_t last = bs.verts.size() - 1;
@@ -228,7 +261,8 @@ void boundary_positions(const CutOpenResult& cut, const fmt::TierLayout& tier,
     const auto& seg = tier.segments[i];
     const BoundarySegment& bs = cut.segments[i];
     for (size_t k = 0; k + 1 < bs.verts.size(); ++k) {
-      const double along = seg.reversed ? 1.0 - bs.frac[k] : bs.frac[k];
+      const double c = tip_unwarp(tier, i, bs.frac[k]);
+      const double along = seg.reversed ? 1.0 - c : c;
       const double s = k == 0 ? double(seg.start) : snap(seg.start + seg.length * along);
       out->emplace_back(bs.verts[k], perimeter_point(s, n));
     }

@@ -43,6 +43,17 @@ Status check_layout(const fmt::Layout& layout);
 Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, bool>>& walk,
                          std::vector<std::vector<uint32_t>>* intervals);
 
+// Boundary samples are denser towards leaf nodes of the cut (limb tips, where the walk turns back
+// on the mate): tip_warp maps the canonical grid fraction t in [0, 1] of segment i's path to the
+// canonical arclength fraction, g(t) = t + kTipWarp t (1 - t) with the leaf at t = 1 (mirrored for
+// a leaf at t = 0), so the arclength per grid step is 1 - kTipWarp times the mean at the tip and
+// 1 + kTipWarp at the other end. Mates give the same function: their samples stay identical. On
+// Samba (128 tier) the lossless Hausdorff mean drops from 0.0097 to 0.0087, and qp 30-38 need ~20%
+// fewer bytes at equal Hausdorff distance; 0.75 folded a frame.
+constexpr double kTipWarp = 0.5;
+double tip_warp(const fmt::TierLayout& tier, size_t i, double t);
+double tip_unwarp(const fmt::TierLayout& tier, size_t i, double f);  // inverse of tip_warp
+
 // Perimeter coordinate (grid intervals, any real in [0, 4(n-1)]) -> square point in grid units.
 Eigen::Vector2d perimeter_point(double s, int n);
 

@@ -3,16 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boundary_layout.hpp"
+
 namespace giv::enc {
 
 Eigen::Vector3d sample_path(const TriMesh& mesh, const CutGraph::Path& path, uint32_t j,
                             uint32_t n) {
+  return sample_path_at(mesh, path, double(j) / double(n), j, n);
+}
+
+Eigen::Vector3d sample_path_at(const TriMesh& mesh, const CutGraph::Path& path, double f,
+                               uint32_t j, uint32_t n) {
   const auto& pv = path.vertices;
   if (j == 0) return mesh.V[pv.front()];
   if (j >= n) return mesh.V[pv.back()];
   double len = 0;
   for (size_t k = 1; k < pv.size(); ++k) len += (mesh.V[pv[k]] - mesh.V[pv[k - 1]]).norm();
-  const double f = double(j) / double(n);
   if (!(len > 0)) {  // degenerate polyline: fractions by vertex index
     const double pos = f * double(pv.size() - 1);
     const size_t k = std::min(pv.size() - 2, size_t(pos));
@@ -68,11 +74,13 @@ void resample_tier(const TriMesh& mesh, const CutGraph& cut, const CutMesh& cm,
   // Boundary: every sample computed once per path and written to each of its segments.
   const uint32_t perimeter = 4u * uint32_t(n - 1);
   std::vector<std::vector<Eigen::Vector3d>> samples(cut.paths.size());
-  for (const auto& seg : tier.segments) {
+  for (size_t si = 0; si < tier.segments.size(); ++si) {
+    const auto& seg = tier.segments[si];
     auto& s = samples[seg.path];
     if (s.empty())
       for (uint32_t j = 0; j <= seg.length; ++j)
-        s.push_back(sample_path(mesh, cut.paths[seg.path], j, seg.length));
+        s.push_back(sample_path_at(mesh, cut.paths[seg.path],
+                                   tip_warp(tier, si, double(j) / seg.length), j, seg.length));
     for (uint32_t j = 0; j <= seg.length; ++j) {
       uint32_t gx, gy;
       fmt::perimeter_to_grid((seg.start + j) % perimeter, uint32_t(n), &gx, &gy);

@@ -20,6 +20,10 @@ namespace giv::enc {
 Eigen::Vector3d sample_path(const TriMesh& mesh, const CutGraph::Path& path, uint32_t j,
                             uint32_t n);
 
+// The same at arclength fraction f (j, n only pick the exact node vertices at the ends).
+Eigen::Vector3d sample_path_at(const TriMesh& mesh, const CutGraph::Path& path, double f,
+                               uint32_t j, uint32_t n);
+
 // Fills xyz[(y*n + x)*3 + c] (n = tier.grid_size). `uv` are the cut-mesh vertex positions in grid
 // units for this tier. Grid points the rasterizer misses (none on a valid map) take the value of
 // the nearest filled one; their number is returned in *unfilled.
