@@ -35,9 +35,11 @@ struct H264Options {
   bool strip_sei = true;  // drop SEI NAL units (x264's option banner): not needed for decoding
   // kQp only (lossy): per-macroblock quantizer offsets from the picture (mb_qp_offsets), so that
   // macroblocks with long 3D steps between samples (limb tips: the Hausdorff maxima) get a finer
-  // quantizer. 0 = one quantizer per frame type. The decoder is unaffected (plain H.264).
-  double mb_offset_strength = 0;
-  double mb_offset_max = 6;  // clamp of the offsets, in qp units
+  // quantizer. 0 = one quantizer per frame type. The decoder is unaffected (plain H.264). Samba,
+  // 128 tier, qp 28-38: BD-rate -21% (bytes at equal mean Hausdorff distance) with strength 5
+  // against 0; 3 gave -17%, 7 -15%.
+  double mb_offset_strength = 5;
+  double mb_offset_max = 10;  // clamp of the offsets, in qp units
 };
 
 // One coded picture: an H.264 access unit in Annex B byte-stream format.

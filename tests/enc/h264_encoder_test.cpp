@@ -216,6 +216,7 @@ TEST(H264Encoder, ZeroMacroblockOffsetsMatchConstantQp) {
     o.qp = 30;
     o.b_frames = 3;
     o.preset = preset;
+    o.mb_offset_strength = 0;
     std::vector<AccessUnit> plain, with;
     ASSERT_TRUE(encode_gop(o, ptrs, &plain).is_ok());
     o.mb_offset_strength = 3;
