@@ -48,9 +48,9 @@ Status fit_tier_topology(fmt::Layout* layout, const std::vector<std::pair<int, b
 // canonical arclength fraction, g(t) = t + kTipWarp t (1 - t) with the leaf at t = 1 (mirrored for
 // a leaf at t = 0), so the arclength per grid step is 1 - kTipWarp times the mean at the tip and
 // 1 + kTipWarp at the other end. Mates give the same function: their samples stay identical. On
-// Samba (128 tier) the lossless Hausdorff mean drops from 0.0097 to 0.0087, and qp 30-38 need ~20%
-// fewer bytes at equal Hausdorff distance; 0.75 folded a frame.
-constexpr double kTipWarp = 0.5;
+// Samba (128 tier) the lossless Hausdorff mean drops from 0.0097 to 0.0083 (0.5: 0.0087; 0.75
+// folded a frame: max 0.056), and qp 32-34 need ~20% fewer bytes at equal Hausdorff distance.
+constexpr double kTipWarp = 0.6;
 double tip_warp(const fmt::TierLayout& tier, size_t i, double t);
 double tip_unwarp(const fmt::TierLayout& tier, size_t i, double f);  // inverse of tip_warp
 
