@@ -41,6 +41,8 @@ const char kHelp[] =
     "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 3;\n"
     "                         0 is faster but squeezes long limbs into a few samples)\n"
     "  --preset NAME          x264 preset, ultrafast..veryslow (default veryslow)\n"
+    "  --mb-offsets S         --qp mode: finer quantizer where 3D samples lie far apart (limb\n"
+    "                         tips), S = 0..20 qp per doubling of the step (default 5; 0 = off)\n"
     "  -h, --help             this help\n"
     "\n"
     "A progress bar with frames/s and ETA is drawn on a terminal (plain lines otherwise); the\n"
@@ -62,7 +64,8 @@ int cmd_encode(int argc, char** argv) {
              {"--fps", "N"},
              {"--threads", "N"},
              {"--stretch-iterations", "N"},
-             {"--preset", "NAME"}},
+             {"--preset", "NAME"},
+             {"--mb-offsets", "S"}},
             kHelp, argc, argv);
   if (!args.has("--output")) args.usage_error("missing -o OUT.giv");
   if (args.positional().empty())
@@ -103,6 +106,7 @@ int cmd_encode(int argc, char** argv) {
   o.threads = int(args.integer("--threads", 1, 2, o.threads));
   o.stretch_iterations = int(args.integer("--stretch-iterations", 0, 64, o.stretch_iterations));
   o.preset = args.str("--preset", o.preset);
+  o.mb_qp_offset_strength = args.number("--mb-offsets", 0, 20, o.mb_qp_offset_strength);
   static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
                                          "medium",    "slow",      "slower",   "veryslow"};
   bool known_preset = false;

@@ -522,6 +522,7 @@ struct Encoder::Impl {
     h.bitrate_kbps = opt.bitrate_kbps;
     h.lossless = opt.lossless;
     h.preset = opt.preset;
+    h.mb_offset_strength = opt.mb_qp_offset_strength;
     h.fps_num = int(opt.fps_num);
     h.fps_den = int(opt.fps_den);
     h.threads = 1;
@@ -579,6 +580,9 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   }
   if (o.bit_depth != 8 && o.bit_depth != 10) return bad("bit depth must be 8 or 10");
   if (o.gop < 1) return bad("gop must be >= 1");
+  if (!(o.mb_qp_offset_strength >= 0 && o.mb_qp_offset_strength <= 20)) {
+    return bad("mb_qp_offset_strength in [0, 20]");
+  }
   if (o.stretch_iterations < 0 || o.stretch_iterations > 64) {
     return bad("stretch_iterations in [0, 64]");
   }

@@ -138,6 +138,28 @@ TEST(Encoder, RejectsBadOptions) {
   o.stretch_iterations = 8;
   o.preset = "warp-speed";
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.preset = "veryslow";
+  o.mb_qp_offset_strength = -1;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.mb_qp_offset_strength = 20.5;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+}
+
+// The option reaches x264: offsets change the bitstream, and 0 codes every macroblock at the
+// frame's quantizer. Lossless ignores them (qp 0 everywhere).
+TEST(Encoder, MacroblockOffsetsOption) {
+  EncoderOptions o = small_options();
+  o.qp = 30;
+  const Encoded with = encode(o, 3);
+  o.mb_qp_offset_strength = 0;
+  const Encoded without = encode(o, 3);
+  ASSERT_FALSE(with.bytes.empty());
+  ASSERT_FALSE(without.bytes.empty());
+  EXPECT_NE(with.bytes, without.bytes);
+  o.lossless = true;
+  const Encoded lossless0 = encode(o, 3);
+  o.mb_qp_offset_strength = 5;
+  EXPECT_EQ(encode(o, 3).bytes, lossless0.bytes);
 }
 
 TEST(Encoder, BadFrameNamesTheSource) {
@@ -183,9 +205,8 @@ TEST(Encoder, Deterministic) {
   EXPECT_GE(a.stats[1].temporal_mse_8bit, 0);
 }
 
-// With two frames waiting, the worker charts the second one ahead on a helper thread. The
-// progress callback of frame 0 (worker thread) holds the worker until frames 1 and 2 are queued,
-// so they are taken as a pair; the file must not change.
+// The progress callback of frame 0 (a chart thread, at its commit) holds the commit until frames 1
+// and 2 are queued, so the other chart thread charts them ahead; the file must not change.
 TEST(Encoder, ChartingAheadKeepsTheBytes) {
   EncoderOptions o = small_options();
   o.threads = 1;

@@ -67,6 +67,12 @@ struct EncoderOptions {
   // x264 preset. veryslow: -9% bytes at equal Hausdorff distance against medium on Samba (128 tier,
   // qp 30-38), for ~6 ms more x264 CPU per frame (charting costs ~0.65 s per frame).
   std::string preset = "veryslow";
+  // Constant-qp mode only: per-macroblock quantizer offsets, -strength * log2 of a macroblock's
+  // largest 3D step between samples relative to the median, clamped to +-10, so the limb tips
+  // (where the Hausdorff maxima are) get a finer quantizer. 0 = one quantizer per frame type.
+  // 0..20. Samba, 128 tier, qp 28-38: BD-rate -21% (bytes at equal mean Hausdorff distance) with
+  // 5 against 0; 3 gave -17%, 7 -15%. Plain H.264 either way: the decoder is not affected.
+  double mb_qp_offset_strength = 5;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
