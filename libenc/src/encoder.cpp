@@ -667,7 +667,8 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   }
   const double t_cut = since(t1);
   FrameStats& st = job.stats;
-  if (cgs.structure_changed) st.layout_change = "structure:" + cgs.change;
+  if (cgs.structure_changed)  // baseline mode builds every frame afresh: no cause to report
+    st.layout_change = m.opt.temporal ? "structure:" + cgs.change : "baseline";
   st.frame = job.frame;
   st.source_name = source_name;
   st.vertices = int(job.mesh.V.size());

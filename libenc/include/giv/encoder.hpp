@@ -31,7 +31,8 @@ struct FrameStats {
   bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
   // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
   // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
-  // "gop" (allocation renewed where the GOP restarts the segment).
+  // "gop" (allocation renewed where the GOP restarts the segment), "baseline" (--no-temporal: every
+  // frame is cut afresh), "other" (none of these: a bug to report).
   std::string layout_change;
   double seconds_features = 0, seconds_cut_graph = 0, seconds_chart = 0, seconds_total = 0;
   // MSE between this frame's tier-0 geometry image and the previous frame's, per coordinate, in
