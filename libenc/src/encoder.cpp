@@ -60,8 +60,8 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
   // Stages that already name themselves ("cut graph: ...") are not named twice.
   const std::string prefix = std::string(stage) + ": ";
   const bool named = s.message().compare(0, prefix.size(), prefix) == 0;
-  return Status(s.code(), "frame " + std::to_string(frame) + " (" + name + "): " +
-                              (named ? "" : prefix) + s.message());
+  return Status(s.code(), "frame " + std::to_string(frame) + " (" + name +
+                              "): " + (named ? "" : prefix) + s.message());
 }
 
 // A chart on a kept allocation whose stretch exceeds the previous frame's by this factor is redone
