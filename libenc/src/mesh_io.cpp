@@ -1,7 +1,9 @@
 #include "mesh_io.hpp"
 
 // OpenMesh's property vectors trip a false -Wmaybe-uninitialized (GCC 12) when inlined here.
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning group
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <sys/stat.h>
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
