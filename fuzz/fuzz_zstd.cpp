@@ -54,9 +54,9 @@ void differential(const uint8_t* src, size_t size, size_t max_output) {
   }
   if (!ref_ok) return;
   // libzstd accepted what libdec rejected: only documented GIV restrictions may explain it.
-  if (st == GIV_ERR_UNSUPPORTED) return;                          // dictionary id
-  if (st == GIV_ERR_TRUNCATED && size == 0) return;               // empty input
-  if (st == GIV_ERR_LIMIT && limit_allowed(msg)) return;          // window cap
+  if (st == GIV_ERR_UNSUPPORTED) return;                                         // dictionary id
+  if (st == GIV_ERR_TRUNCATED && size == 0) return;                              // empty input
+  if (st == GIV_ERR_LIMIT && limit_allowed(msg)) return;                         // window cap
   if (st == GIV_ERR_CORRUPT && msg.find("window") != std::string::npos) return;  // offset > window
   // RFC 8878 3.1.1.3.2.1: the reserved bits of Symbol_Compression_Modes must be zero; libzstd
   // 1.5.4 does not check them (later versions do).
@@ -64,6 +64,13 @@ void differential(const uint8_t* src, size_t size, size_t max_output) {
   // RFC 8878 3.1.1.2: Block_Size (an RLE block's decoded size too) is at most
   // Block_Maximum_Size = min(Window_Size, 128 KiB); libzstd 1.5.4 accepts larger RLE blocks.
   if (st == GIV_ERR_CORRUPT && msg == "block larger than the block maximum size") return;
+  // A sequence bitstream must be consumed exactly (RFC 8878 4.1). libzstd 1.5.4 also updates the
+  // FSE states after the last sequence, which consumes up to those bits more, and accepts a stream
+  // read past its start (its final reload reports an overflow).
+  if (st == GIV_ERR_CORRUPT && (msg == "sequence bitstream read past its start" ||
+                                msg == "sequence bitstream has bits left for a state update after "
+                                       "the last sequence"))
+    return;
   FUZZ_CHECK(false, "libzstd accepted (%zu bytes), libdec rejected with %s: %s", r,
              giv_status_name(st), msg.c_str());
 }

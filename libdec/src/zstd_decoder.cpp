@@ -12,14 +12,21 @@
 namespace giv::dec {
 namespace zstd {
 
-// ---- XXH64 (used by 3.1.1 Content_Checksum) ------------------------------------------------------
+// ---- XXH64 (used by 3.1.1 Content_Checksum)
+// ------------------------------------------------------
 namespace {
 constexpr uint64_t kP1 = 0x9E3779B185EBCA87ull, kP2 = 0xC2B2AE3D27D4EB4Full,
                    kP3 = 0x165667B19E3779F9ull, kP4 = 0x85EBCA77C2B2AE63ull,
                    kP5 = 0x27D4EB2F165667C5ull;
-inline uint64_t rotl(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
-inline uint64_t xround(uint64_t acc, uint64_t in) { return rotl(acc + in * kP2, 31) * kP1; }
-inline uint64_t xmerge(uint64_t h, uint64_t v) { return (h ^ xround(0, v)) * kP1 + kP4; }
+inline uint64_t rotl(uint64_t x, int r) {
+  return (x << r) | (x >> (64 - r));
+}
+inline uint64_t xround(uint64_t acc, uint64_t in) {
+  return rotl(acc + in * kP2, 31) * kP1;
+}
+inline uint64_t xmerge(uint64_t h, uint64_t v) {
+  return (h ^ xround(0, v)) * kP1 + kP4;
+}
 }  // namespace
 
 uint64_t xxh64(const uint8_t* p, size_t n, uint64_t seed) {
@@ -256,7 +263,14 @@ bool Decoder::sequences(const uint8_t* src, size_t size, size_t* pos) {
       }
     }
     br.state() = bs;
-    if (br.remaining() != 0) return err.corrupt("sequence bitstream not fully consumed");
+    const int64_t left = br.remaining();
+    if (left < 0) return err.corrupt("sequence bitstream read past its start");
+    // libzstd before 1.5.6 also updates the states after the last sequence; bits left for that
+    // update get a message of their own so that the fuzzer's comparison can tell them apart.
+    if (left > 0 && left <= int64_t(tll[sll].nb) + tml[sml].nb + tof[sof].nb)
+      return err.corrupt(
+          "sequence bitstream has bits left for a state update after the last sequence");
+    if (left != 0) return err.corrupt("sequence bitstream not fully consumed");
     rep[0] = r0;
     rep[1] = r1;
     rep[2] = r2;

@@ -26,7 +26,8 @@ giv_status decode(const Bytes& in, Bytes* out, size_t max_output = kNoLimit) {
   return zstd_decompress(in.data(), in.size(), max_output, out, &msg);
 }
 
-// ---- Data generators -----------------------------------------------------------------------------
+// ---- Data generators
+// -----------------------------------------------------------------------------
 Bytes random_bytes(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);
   Bytes b(n);
@@ -76,11 +77,21 @@ Bytes mixed(size_t n, uint32_t seed) {
   for (uint32_t k = 0; b.size() < n; ++k) {
     Bytes part;
     switch (k % 5) {
-      case 0: part = text_like(20000, seed + k); break;
-      case 1: part = records(30000, seed + k); break;
-      case 2: part = floats(25000, seed + k); break;
-      case 3: part = random_bytes(3000, seed + k); break;
-      default: part.assign(5000 + k, uint8_t(k)); break;
+      case 0:
+        part = text_like(20000, seed + k);
+        break;
+      case 1:
+        part = records(30000, seed + k);
+        break;
+      case 2:
+        part = floats(25000, seed + k);
+        break;
+      case 3:
+        part = random_bytes(3000, seed + k);
+        break;
+      default:
+        part.assign(5000 + k, uint8_t(k));
+        break;
     }
     b.insert(b.end(), part.begin(), part.end());
   }
@@ -112,7 +123,8 @@ Bytes raw_frame(const Bytes& content, int dict_flag = 0, uint32_t dict_id = 0,
   size_t p = 0;
   do {
     const size_t n = std::min<size_t>(1000, content.size() - p);
-    add_block(&f, 0, n, Bytes(content.begin() + p, content.begin() + p + n), p + n == content.size());
+    add_block(&f, 0, n, Bytes(content.begin() + p, content.begin() + p + n),
+              p + n == content.size());
     p += n;
   } while (p < content.size());
   return f;
@@ -248,7 +260,8 @@ TEST(ZstdDecoder, AllLevelsAllDataKinds) {
 }
 
 TEST(ZstdDecoder, Sizes) {
-  const size_t sizes[] = {0, 1, 2, 3, 5, 16, 100, 255, 256, 257, 1000, 1023, 1024, 4096,
+  const size_t sizes[] = {0,     1,     2,     3,      5,      16,     100,
+                          255,   256,   257,   1000,   1023,   1024,   4096,
                           65535, 65536, 65537, 131071, 131072, 131073, 300000};
   for (size_t n : sizes) {
     for (int level : {-1, 1, 3, 12}) {
@@ -363,9 +376,15 @@ TEST(ZstdDecoder, MutationsAgreeWithLibzstd) {
     for (int e = 0; e < edits; ++e) {
       const size_t at = 5 + rng() % (f.size() - 5);
       switch (rng() % 3) {
-        case 0: f[at] = uint8_t(rng()); break;
-        case 1: f[at] ^= uint8_t(1 << rng() % 8); break;
-        default: f.erase(f.begin() + long(at)); break;
+        case 0:
+          f[at] = uint8_t(rng());
+          break;
+        case 1:
+          f[at] ^= uint8_t(1 << rng() % 8);
+          break;
+        default:
+          f.erase(f.begin() + long(at));
+          break;
       }
     }
     const giv_status s = decode(f, &out, ref.size());
@@ -383,3 +402,18 @@ TEST(ZstdDecoder, MutationsAgreeWithLibzstd) {
 #endif  // GIV_HAVE_LIBZSTD
 
 }  // namespace
+
+// Found by fuzz_zstd (fuzz/corpus/fuzz_zstd/d_seq_leftover): bits are left in the sequence
+// bitstream after the last of two sequences. libzstd 1.5.4 decodes it (42 bytes) because it
+// updates the states once more; the bitstream is not consumed exactly, so libdec rejects it.
+TEST(ZstdDecoder, SequenceBitstreamBitsLeftAfterTheLastSequence) {
+  const Bytes frame = {0x28, 0xb5, 0x2f, 0xfd, 0x20, 0x2a, 0xbd, 0x00, 0x00, 0x78, 0x98,
+                       0x9a, 0x93, 0x89, 0x47, 0x49, 0x56, 0x01, 0x00, 0x00, 0x00, 0x79,
+                       0x6f, 0x75, 0x74, 0x02, 0x00, 0xdd, 0x62, 0xc4, 0x2b, 0x45};
+  Bytes out;
+  std::string msg;
+  EXPECT_EQ(zstd_decompress(frame.data(), frame.size(), kNoLimit, &out, &msg), GIV_ERR_CORRUPT);
+  EXPECT_EQ(msg, "sequence bitstream has bits left for a state update after the last sequence");
+  Bytes ref(64);
+  EXPECT_EQ(ZSTD_decompress(ref.data(), ref.size(), frame.data(), frame.size()), 42u);
+}
