@@ -508,13 +508,13 @@ Status parameterize(const CutMesh& mesh,
     solver = tutte ? ParamOptions::Solver::kLDLT : ParamOptions::Solver::kGMRESLDLT;
 
   CornerWeights w = base_weights(mesh, options.weights);
-  // Iterates choose_iterate may still pick: those within kStretchBlowup of the least stretch so
-  // far (the least only decreases), so memory stays small for many iterations.
-  struct Iterate {
-    int iter, flips, zeros;
+  // choose_iterate's pick among the iterates so far. A new iterate within kStretchBlowup of the
+  // least stretch (always so when it is the new least) becomes the pick; any other leaves the
+  // least, hence the pick, unchanged. So one earlier map is kept, never the last (still in *uv).
+  struct Pick {
+    int iter = -1, flips = 0, zeros = 0;
     std::vector<std::vector<Eigen::Vector2d>> uv;
-  };
-  std::vector<Iterate> kept;
+  } pick;
   std::vector<double> stretches;
   double least = std::numeric_limits<double>::infinity();
   // The sparsity pattern is the same in every reweighting iteration: order and analyze it once.
@@ -646,13 +646,12 @@ Status parameterize(const CutMesh& mesh,
     if (!std::isfinite(stretch)) stretch = std::numeric_limits<double>::infinity();
     stretches.push_back(stretch);
     least = std::min(least, stretch);
-    kept.erase(std::remove_if(kept.begin(), kept.end(),
-                              [&](const Iterate& k) {
-                                return !(stretches[k.iter] <= kStretchBlowup * least);
-                              }),
-               kept.end());
-    if (stretch <= kStretchBlowup * least) kept.push_back({iter, flips, zeros, *uv});
-    if (iter == options.stretch_iterations) break;
+    const bool last = iter == options.stretch_iterations;
+    if (stretch <= kStretchBlowup * least) {
+      pick.iter = iter, pick.flips = flips, pick.zeros = zeros;
+      if (!last) pick.uv = *uv;
+    }
+    if (last) break;
     // Reweighted Tutte weights are no longer symmetric.
     if (solver == ParamOptions::Solver::kLDLT) solver = ParamOptions::Solver::kGMRESLDLT;
     // Reweight by the area-weighted vertex stretch of tier 0 (Yoshizawa et al. 2004).
@@ -674,16 +673,13 @@ Status parameterize(const CutMesh& mesh,
           if (sigma > 0 && std::isfinite(sigma)) w[f][2 * c + k] /= sigma;
         }
   }
-  const int pick = choose_iterate(stretches);
-  for (Iterate& k : kept) {
-    if (k.iter != pick) continue;
-    *uv = std::move(k.uv);
-    stats->flipped = k.flips;
-    stats->zero_area = k.zeros;
-    stats->stretch_l2 = stretches[pick];
-    return Status::ok();
-  }
-  return Status(StatusCode::kInternal, "parameterize: chosen iterate not kept");
+  if (pick.iter != choose_iterate(stretches))
+    return Status(StatusCode::kInternal, "parameterize: chosen iterate not kept");
+  if (pick.iter + 1 != int(stretches.size())) *uv = std::move(pick.uv);
+  stats->flipped = pick.flips;
+  stats->zero_area = pick.zeros;
+  stats->stretch_l2 = stretches[pick.iter];
+  return Status::ok();
 }
 
 }  // namespace giv::enc
