@@ -7,11 +7,6 @@
 
 namespace giv::enc {
 
-Eigen::Vector3d sample_path(const TriMesh& mesh, const CutGraph::Path& path, uint32_t j,
-                            uint32_t n) {
-  return sample_path_at(mesh, path, double(j) / double(n), j, n);
-}
-
 Eigen::Vector3d sample_path_at(const TriMesh& mesh, const CutGraph::Path& path, double f,
                                uint32_t j, uint32_t n) {
   const auto& pv = path.vertices;

@@ -15,12 +15,8 @@
 
 namespace giv::enc {
 
-// Point at arclength fraction j/n along path `path` of `cut` (canonical direction) on `mesh`;
-// j == 0 and j == n give the node vertices exactly.
-Eigen::Vector3d sample_path(const TriMesh& mesh, const CutGraph::Path& path, uint32_t j,
-                            uint32_t n);
-
-// The same at arclength fraction f (j, n only pick the exact node vertices at the ends).
+// Point at arclength fraction f along `path` (canonical direction) on `mesh`, for sample j of a
+// segment of n intervals: j == 0 and j == n give the node vertices exactly.
 Eigen::Vector3d sample_path_at(const TriMesh& mesh, const CutGraph::Path& path, double f,
                                uint32_t j, uint32_t n);
 
