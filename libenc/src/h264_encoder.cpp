@@ -57,17 +57,24 @@ void mb_qp_offsets(const PlanarImage& img, double strength, double max_offset,
     }
     return std::sqrt(d2);
   };
-  std::vector<double> step(out->size(), 0.0);  // largest sample step per macroblock
+  // Largest step per macroblock over the 4-neighbour pairs touching it: each pair once, for the
+  // macroblocks of both samples.
+  std::vector<double> step(out->size(), 0.0);
+  auto raise = [&](int x, int y, double s) {
+    double& m = step[size_t(y / 16) * mbx + x / 16];
+    m = std::max(m, s);
+  };
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
-      double s = 0;
-      if (x > 0) s = std::max(s, dist(i, i - 1));
-      if (x + 1 < w) s = std::max(s, dist(i, i + 1));
-      if (y > 0) s = std::max(s, dist(i, i - w));
-      if (y + 1 < h) s = std::max(s, dist(i, i + w));
-      double& m = step[size_t(y / 16) * mbx + x / 16];
-      m = std::max(m, s);
+      if (x + 1 < w) {
+        const double s = dist(i, i + 1);
+        raise(x, y, s), raise(x + 1, y, s);
+      }
+      if (y + 1 < h) {
+        const double s = dist(i, i + w);
+        raise(x, y, s), raise(x, y + 1, s);
+      }
     }
   std::vector<double> sorted = step;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
