@@ -19,9 +19,6 @@ double snap(double s) {
   return std::abs(s - r) < kSnap ? r : s;
 }
 
-}  // namespace
-
-namespace {
 // Which canonical ends of segment i's path are leaves (the walk turns back on the mate there).
 void leaf_ends(const fmt::TierLayout& tier, size_t i, bool* start, bool* end) {
   const size_t n = tier.segments.size();
@@ -31,25 +28,32 @@ void leaf_ends(const fmt::TierLayout& tier, size_t i, bool* start, bool* end) {
   *start = seg.reversed ? walk_end : walk_start;
   *end = seg.reversed ? walk_start : walk_end;
 }
-}  // namespace
 
-double tip_warp(const fmt::TierLayout& tier, size_t i, double t) {
+// The warp of a path with a leaf at its canonical start (s) and/or end (e).
+double warp(double t, bool s, bool e) {
   const double a = kTipWarp;
   if (t <= 0 || t >= 1) return t;
-  bool s, e;
-  leaf_ends(tier, i, &s, &e);
   if (s && e) return t - a * t * (1 - t) * (1 - 2 * t);
   if (e) return t + a * t * (1 - t);
   if (s) return t - a * t * (1 - t);
   return t;
 }
+}  // namespace
+
+double tip_warp(const fmt::TierLayout& tier, size_t i, double t) {
+  bool s, e;
+  leaf_ends(tier, i, &s, &e);
+  return warp(t, s, e);
+}
 
 double tip_unwarp(const fmt::TierLayout& tier, size_t i, double f) {
   if (f <= 0 || f >= 1) return f;
-  double lo = 0, hi = 1;  // tip_warp is increasing (kTipWarp < 1)
+  bool s, e;
+  leaf_ends(tier, i, &s, &e);
+  double lo = 0, hi = 1;  // warp is increasing (kTipWarp < 1)
   for (int it = 0; it < 64; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (tip_warp(tier, i, mid) < f ? lo : hi) = mid;
+    (warp(mid, s, e) < f ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
 }
