@@ -67,6 +67,10 @@ int cmd_encode(int argc, char** argv) {
   o.largest_component = flag(argc, argv, "--largest-component");
   o.threads = std::atoi(arg(argc, argv, "--threads", "2"));
   o.preset = arg(argc, argv, "--preset", o.preset.c_str());
+  o.fresh_cut_flips =
+      std::atoi(arg(argc, argv, "--fresh-cut-flips", std::to_string(o.fresh_cut_flips).c_str()));
+  o.stretch_iterations = std::atoi(
+      arg(argc, argv, "--stretch-iterations", std::to_string(o.stretch_iterations).c_str()));
   o.frame_count_hint = static_cast<uint32_t>(files.size());
   std::mutex mu;
   std::vector<giv::FrameStats> stats;
@@ -138,6 +142,19 @@ int cmd_encode(int argc, char** argv) {
       layouts, change_json.c_str());
   for (size_t i = 0; i < stats.size(); ++i)
     std::printf("%s%.6g", i ? ", " : "", stats[i].temporal_mse_8bit);
+  // Chart diagnostics per frame: stretch, flipped triangles, filled-in samples.
+  std::printf("], \"stretch\": [");
+  for (size_t i = 0; i < stats.size(); ++i) std::printf("%s%.6g", i ? ", " : "", stats[i].stretch);
+  std::printf("], \"flipped\": [");
+  for (size_t i = 0; i < stats.size(); ++i) std::printf("%s%d", i ? ", " : "", stats[i].flipped);
+  std::printf("], \"extremities\": [");
+  for (size_t i = 0; i < stats.size(); ++i)
+    std::printf("%s%d", i ? ", " : "", stats[i].extremities);
+  std::printf("], \"cut_length\": [");
+  for (size_t i = 0; i < stats.size(); ++i)
+    std::printf("%s%.5g", i ? ", " : "", stats[i].cut_length);
+  std::printf("], \"unfilled\": [");
+  for (size_t i = 0; i < stats.size(); ++i) std::printf("%s%d", i ? ", " : "", stats[i].unfilled);
   std::printf("]}\n");
   return error.empty() ? 0 : 1;
 }

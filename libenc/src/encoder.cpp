@@ -115,6 +115,15 @@ struct Job {
   FrameStats stats;
 };
 
+void set_cut_stats(const enc::TriMesh& mesh, const enc::CutGraph& cut, FrameStats* st) {
+  st->extremities = 0;
+  st->cut_length = 0;
+  for (const auto& n : cut.nodes) st->extremities += n.kind == 1;
+  for (const auto& p : cut.paths)
+    for (size_t i = 1; i < p.vertices.size(); ++i)
+      st->cut_length += (mesh.V[size_t(p.vertices[i])] - mesh.V[size_t(p.vertices[i - 1])]).norm();
+}
+
 bool same_allocation(const enc::BoundaryAllocation& a, const enc::BoundaryAllocation& b) {
   return a.structure_key == b.structure_key && a.walk == b.walk && a.intervals == b.intervals;
 }
@@ -140,6 +149,8 @@ struct Encoder::Impl {
 
   // Cut-graph stage (caller's thread).
   std::unique_ptr<enc::CutGraphBuilder> builder;
+  // Fresh cuts for frames whose kept cut folds the map (chart stage, one committer at a time).
+  std::unique_ptr<enc::CutGraphBuilder> fresh_builder;
   int next_frame = 0;
 
   // Chart stage: the committing chart thread, or the caller's thread when threads == 1.
@@ -397,6 +408,26 @@ struct Encoder::Impl {
         job.stats.layout_change = "stretch";
       }
     }
+    if (cs.is_ok() && opt.temporal && opt.fresh_cut_flips > 0 &&
+        chart.stats.flipped >= opt.fresh_cut_flips) {
+      // A cut kept from earlier frames can route a path where the map folds (samba-fixed1000
+      // frames 145-148: 8-29 flipped triangles, stretch 28-145, lossless Hausdorff 5.9% of the
+      // diagonal; a fresh cut of the same frames gives stretch 1.9 and none). Cut this frame
+      // afresh and keep that if it folds less: a new layout (two IDRs: there and back), but no
+      // fold.
+      enc::CutGraph cut;
+      enc::CutGraphStats cgs;
+      enc::ChartResult alt;
+      fresh_builder->reset();
+      if (fresh_builder->build(job.mesh, &cut, &cgs).is_ok() &&
+          enc::chart_frame(job.mesh, cut, chart_options, nullptr, &alt).is_ok() &&
+          alt.stats.flipped < chart.stats.flipped) {
+        chart = std::move(alt);
+        job.cut = std::move(cut);
+        set_cut_stats(job.mesh, job.cut, &job.stats);
+        job.stats.layout_change = "fold";
+      }
+    }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
       job.stats.layout_change = "walk";
@@ -424,6 +455,8 @@ struct Encoder::Impl {
     }
     job.stats.seconds_chart = first.seconds + since(t0);
     job.stats.stretch = chart.stats.stretch_l2;
+    job.stats.flipped = chart.stats.flipped;
+    job.stats.unfilled = chart.stats.unfilled;
     job.stats.temporal_mse_8bit = prev_tier0 ? temporal_mse_8bit(chart.images[0], *prev_tier0) : -1;
     prev_tier0 = chart.images[0];
     summary.seconds_chart += job.stats.seconds_chart;
@@ -612,6 +645,9 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   cg.threads = std::max(1, o.threads);
   cg.rotation_period = o.gop;
   impl->builder = std::make_unique<enc::CutGraphBuilder>(cg);
+  cg.temporal = false;
+  cg.threads = 1;
+  impl->fresh_builder = std::make_unique<enc::CutGraphBuilder>(cg);
   impl->chart_options.grid_sizes = o.tiers;
   impl->chart_options.stretch_iterations = o.stretch_iterations;
 
@@ -676,13 +712,7 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   st.source_name = source_name;
   st.vertices = int(job.mesh.V.size());
   st.faces = int(job.mesh.F.size());
-  for (const auto& n : job.cut.nodes) st.extremities += n.kind == 1;
-  for (const auto& p : job.cut.paths) {
-    for (size_t i = 1; i < p.vertices.size(); ++i) {
-      st.cut_length +=
-          (job.mesh.V[size_t(p.vertices[i])] - job.mesh.V[size_t(p.vertices[i - 1])]).norm();
-    }
-  }
+  set_cut_stats(job.mesh, job.cut, &st);
   st.seconds_features = cgs.seconds_mu + cgs.seconds_features + cgs.seconds_match;
   st.seconds_cut_graph = std::max(0.0, t_cut - st.seconds_features);
   st.seconds_total = since(t0);

@@ -445,6 +445,55 @@ TEST(Encoder, SambaFramesEndToEnd) {
   (void)worst;
 }
 
+// Real data: samba-fixed1000 frames 101-149. The cut kept from frame 101 on routes a path where
+// the map of frame 146 folds (8 flipped triangles without the fresh cut); such frames must be cut
+// afresh ("fold") and come out with fewer than fresh_cut_flips flipped triangles, every frame
+// watertight.
+TEST(Encoder, FoldedChartIsCutAfresh) {
+  const std::string dir = data_dir() + "/samba-fixed1000";
+  if (!std::filesystem::exists(dir + "/frame_0149.ply")) GTEST_SKIP() << "no data in " << dir;
+  const int first = 101, frames = 49;
+  std::vector<TriMesh> in(frames);
+  for (int t = 0; t < frames; ++t) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%04d.ply", first + t);
+    ASSERT_TRUE(enc::read_mesh(dir + name, &in[size_t(t)]).is_ok());
+  }
+  auto run = [&](int fresh_cut_flips, std::vector<FrameStats>* stats) {
+    EncoderOptions o;
+    o.tiers = {128};
+    o.qp = 30;
+    o.preset = "ultrafast";
+    o.fresh_cut_flips = fresh_cut_flips;
+    o.progress = [&](const FrameStats& s) { stats->push_back(s); };
+    std::vector<uint8_t> bytes;
+    auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+    EXPECT_TRUE(enc.is_ok());
+    if (!enc.is_ok()) return bytes;
+    for (int t = 0; t < frames; ++t)
+      EXPECT_TRUE(enc.value()->add_frame(in[size_t(t)], "f").is_ok());
+    EXPECT_TRUE(enc.value()->finish().is_ok());
+    return bytes;
+  };
+  std::vector<FrameStats> kept, fresh;
+  run(0, &kept);
+  const std::vector<uint8_t> bytes = run(EncoderOptions().fresh_cut_flips, &fresh);
+  ASSERT_EQ(kept.size(), size_t(frames));
+  ASSERT_EQ(fresh.size(), size_t(frames));
+  int folded = 0, refolded = 0, folds = 0;
+  for (int t = 0; t < frames; ++t) {
+    folded += kept[size_t(t)].flipped >= EncoderOptions().fresh_cut_flips;
+    refolded += fresh[size_t(t)].flipped >= EncoderOptions().fresh_cut_flips;
+    folds += fresh[size_t(t)].layout_change == "fold";
+  }
+  EXPECT_GE(folded, 1) << "the kept cut no longer folds these frames: pick others";
+  EXPECT_EQ(refolded, 0);
+  EXPECT_GE(folds, 1);
+  const Decoded d = decode(bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);
+}
+
 // The synthetic performer's arms and legs are long protrusions cut along their length: a plain
 // mean-value map squeezes them exponentially towards the cut tips (measured: 5% of the diagonal
 // of the input farther than that from the lossless decoded surface at N = 128). The encoder's

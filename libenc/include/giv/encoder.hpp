@@ -28,10 +28,13 @@ struct FrameStats {
   int extremities = 0;          // cut-graph nodes of kind "extremity"
   double cut_length = 0;        // total 3D length of the cut paths
   double stretch = 0;           // parameterization stretch reported by the chart (tier 0)
+  int flipped = 0;              // flipped parameter triangles of the chart (0 on a valid map)
+  int unfilled = 0;             // grid samples the resampler filled from a neighbour, all tiers
   bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
   // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
   // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
-  // "gop" (allocation renewed where the GOP restarts the segment), "baseline" (--no-temporal: every
+  // "gop" (allocation renewed where the GOP restarts the segment), "fold" (the kept cut folded the
+  // map; this frame was cut afresh), "baseline" (--no-temporal: every
   // frame is cut afresh), "other" (none of these: a bug to report).
   std::string layout_change;
   double seconds_features = 0, seconds_cut_graph = 0, seconds_chart = 0, seconds_total = 0;
@@ -74,6 +77,14 @@ struct EncoderOptions {
   // 0..20. Samba, 128 tier, qp 28-38: BD-rate -21% (bytes at equal mean Hausdorff distance) with
   // 5 against 0; 3 gave -17%, 7 -15%. Plain H.264 either way: the decoder is not affected.
   double mb_qp_offset_strength = 5;
+  // A frame whose chart has at least this many flipped triangles is cut afresh (no temporal
+  // prior) and charted again; the fresh cut is kept if it folds less (a new layout). A kept cut
+  // can run a path where the map folds: samba-fixed1000 frames 145-148 had 8-29 flipped
+  // triangles and a lossless Hausdorff distance of 5.9% of the diagonal (qp 32: mean 0.0162 ->
+  // 0.0152, max 0.058 -> 0.036, +2.1% bytes). Single flips come from the stretch reweighting and
+  // cost nothing visible, while a fresh cut costs two layouts (Samba with 1: +9.9% bytes for
+  // Hausdorff 0.01437 -> 0.01418; with 3: +5.3% for 0.01409). 0 = never.
+  int fresh_cut_flips = 3;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
