@@ -99,6 +99,7 @@ Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions&
   po.weights = options.weights == ChartOptions::Weights::kTutte ? ParamOptions::Weights::kTutte
                                                                 : ParamOptions::Weights::kMeanValue;
   po.stretch_iterations = std::max(0, options.stretch_iterations);
+  po.polish_tolerance = options.polish_tolerance;
   std::vector<std::vector<Eigen::Vector2d>> uv;
   ParamStats ps;
   GIV_RETURN_IF_ERROR(parameterize(cr.mesh, boundary, po, &uv, &ps));

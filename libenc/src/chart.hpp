@@ -30,7 +30,8 @@ struct BoundaryAllocation {  // reused across frames while the cut structure is 
 struct ChartOptions {
   std::vector<int> grid_sizes = {128};
   enum class Weights { kMeanValue, kTutte } weights = Weights::kMeanValue;
-  int stretch_iterations = 0;  // optional stretch-reducing reweighting (Yoshizawa et al.)
+  int stretch_iterations = 0;       // optional stretch-reducing reweighting (Yoshizawa et al.)
+  double polish_tolerance = 1e-13;  // ParamOptions::polish_tolerance (0 = never)
 };
 
 struct ChartStats {

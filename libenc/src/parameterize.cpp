@@ -581,8 +581,8 @@ Status parameterize(const CutMesh& mesh,
                                                        ? options.intermediate_tolerance
                                                    : iter > 0 ? options.reweighted_tolerance
                                                               : 0.0);
+    RowMat a;
     if (n > 0) {
-      RowMat a;
       fill_compressed(n, outer, inner, aval, &a);
       switch (solver) {
         case ParamOptions::Solver::kLDLT: {
@@ -632,15 +632,33 @@ Status parameterize(const CutMesh& mesh,
       if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");
     }
     ++stats->solves;
-    for (int v = 0; v < nv; ++v)
-      if (row[v] >= 0)
-        for (int t = 0; t < tiers; ++t)
-          (*uv)[t][v] = Eigen::Vector2d(x(row[v], 2 * t), x(row[v], 2 * t + 1));
     int flips = 0, zeros = 0;
-    for (int t = 0; t < tiers; ++t) {
-      int fl = 0, z = 0;
-      count_flips(mesh, (*uv)[t], &fl, &z);
-      flips += fl, zeros += z;
+    auto take = [&] {
+      for (int v = 0; v < nv; ++v)
+        if (row[v] >= 0)
+          for (int t = 0; t < tiers; ++t)
+            (*uv)[t][v] = Eigen::Vector2d(x(row[v], 2 * t), x(row[v], 2 * t + 1));
+      flips = zeros = 0;
+      for (int t = 0; t < tiers; ++t) {
+        int fl = 0, z = 0;
+        count_flips(mesh, (*uv)[t], &fl, &z);
+        flips += fl, zeros += z;
+      }
+    };
+    take();
+    // Positive weights and a convex boundary give an embedding: flips are the iterative solve's
+    // residual (horse-gallop, reweighted, 1e-8: 10 frames with 3-10 flipped triangles). Polish
+    // such a map from where it stands.
+    const bool iterative =
+        solver == ParamOptions::Solver::kGMRESLDLT || solver == ParamOptions::Solver::kBiCGSTABLDLT;
+    if (flips > 0 && n > 0 && iterative && options.polish_tolerance > 0 &&
+        options.polish_tolerance < tol) {
+      stats->iterations += solver == ParamOptions::Solver::kGMRESLDLT
+                               ? gmres_block(a, pre, rhs, options.polish_tolerance, &x, &gmres_work)
+                               : bicgstab_block(a, pre, rhs, options.polish_tolerance, &x);
+      if (!x.allFinite()) return Status(StatusCode::kInternal, "parameterize: solve diverged");
+      ++stats->polished;
+      take();
     }
     double stretch = l2_stretch(mesh, (*uv)[0]);
     if (!std::isfinite(stretch)) stretch = std::numeric_limits<double>::infinity();

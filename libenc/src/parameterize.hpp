@@ -35,6 +35,9 @@ struct ParamOptions {
   double tolerance = 1e-10;
   double reweighted_tolerance = 1e-8;
   double intermediate_tolerance = 1e-6;
+  // A map with flipped triangles is solved again from where it stands down to this residual
+  // (0 = never).
+  double polish_tolerance = 1e-13;
 };
 
 struct ParamStats {
@@ -42,6 +45,7 @@ struct ParamStats {
   double stretch_l2 = 0;           // normalized L2 stretch (>= 1) of tier 0
   int iterations = 0;  // iterative steps (fused over right-hand sides), all solves together
   int solves = 0;      // factorizations (1 + reweighting iterations)
+  int polished = 0;    // maps solved again for flipped triangles (polish_tolerance)
 };
 
 // Solves for every vertex's square position, once per tier: `boundary[t]` fixes (vertex, uv in grid

@@ -9,7 +9,9 @@
 
 #include "boundary_layout.hpp"
 #include "chart_test_util.hpp"
+#include "cut_graph_builder.hpp"
 #include "mesh_io.hpp"
+#include "mesh_validate.hpp"
 
 namespace giv::enc {
 namespace {
@@ -344,6 +346,38 @@ TEST(Chart, SambaFrames) {
   EXPECT_EQ(rs.stats.zero_area, 0);
   EXPECT_EQ(rs.stats.unfilled, 0);
   EXPECT_LT(rs.stats.stretch_l2, ra.stats.stretch_l2);
+}
+
+// Real data: horse-gallop (open: two holes) frames 8-12, cut afresh, reweighted 3 times. Mean
+// value weights are positive and the boundary convex, so the exact map has no flipped triangle;
+// the iterative solve at its working residual left 1-18 on such frames. Polishing must leave none.
+TEST(Chart, PolishRemovesSolverFlips) {
+  const std::string dir = data_dir() + "/horse-gallop";
+  if (!std::filesystem::exists(dir + "/frame_0012.ply")) GTEST_SKIP() << "no data in " << dir;
+  int rough_flips = 0;
+  for (int f = 8; f <= 12; ++f) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%04d.ply", f);
+    TriMesh raw, m;
+    ASSERT_TRUE(read_mesh(dir + name, &raw).is_ok());
+    ValidationReport report;
+    ASSERT_TRUE(validate_mesh(raw, name, ValidationOptions(), &m, &report).is_ok());
+    CutGraphBuilder builder;
+    CutGraph cut;
+    CutGraphStats cs;
+    ASSERT_TRUE(builder.build(m, &cut, &cs).is_ok());
+    ChartOptions o;
+    o.grid_sizes = {128};
+    o.stretch_iterations = 3;
+    ChartResult polished, rough;
+    ASSERT_TRUE(chart_frame(m, cut, o, nullptr, &polished).is_ok());
+    o.polish_tolerance = 0;
+    ASSERT_TRUE(chart_frame(m, cut, o, nullptr, &rough).is_ok());
+    EXPECT_EQ(polished.stats.flipped, 0)
+        << "frame " << f << " (" << rough.stats.flipped << " unpolished)";
+    rough_flips += rough.stats.flipped;
+  }
+  EXPECT_GT(rough_flips, 0) << "no flips left to polish on these frames: pick others";
 }
 
 }  // namespace
