@@ -67,6 +67,8 @@ int cmd_encode(int argc, char** argv) {
   o.largest_component = flag(argc, argv, "--largest-component");
   o.threads = std::atoi(arg(argc, argv, "--threads", "2"));
   o.preset = arg(argc, argv, "--preset", o.preset.c_str());
+  o.fresh_cut_stretch = std::atof(
+      arg(argc, argv, "--fresh-cut-stretch", std::to_string(o.fresh_cut_stretch).c_str()));
   o.fresh_cut_flips =
       std::atoi(arg(argc, argv, "--fresh-cut-flips", std::to_string(o.fresh_cut_flips).c_str()));
   o.stretch_iterations = std::atoi(

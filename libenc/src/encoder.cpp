@@ -158,7 +158,15 @@ struct Encoder::Impl {
   enc::BoundaryAllocation allocation;
   bool have_allocation = false;
   std::optional<enc::GeometryImage> prev_tier0;
-  double prev_stretch = 0;  // tier-0 stretch of the previous frame's chart
+  double prev_stretch = 0;            // tier-0 stretch of the previous frame's chart
+  std::deque<double> recent_stretch;  // of the last kRecentFrames charts
+  static constexpr size_t kRecentFrames = 8;
+  double usual_stretch() const {  // median of recent_stretch, 0 if none
+    if (recent_stretch.empty()) return 0;
+    std::vector<double> v(recent_stretch.begin(), recent_stretch.end());
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  }
   // The open segment.
   fmt::Layout seg_layout;
   std::vector<std::vector<enc::GeometryImage>> seg_images;  // [frame][tier]
@@ -408,30 +416,37 @@ struct Encoder::Impl {
         job.stats.layout_change = "stretch";
       }
     }
-    if (cs.is_ok() && opt.temporal && opt.fresh_cut_flips > 0 &&
-        chart.stats.flipped >= opt.fresh_cut_flips) {
-      // A cut kept from earlier frames can route a path where the map folds (samba-fixed1000
-      // frames 145-148: 8-29 flipped triangles, stretch 28-145, lossless Hausdorff 5.9% of the
-      // diagonal; a fresh cut of the same frames gives stretch 1.9 and none). Cut this frame
-      // afresh and keep that if it folds less: a new layout (two IDRs: there and back), but no
-      // fold.
+    // A cut kept from earlier frames can route a path where the map folds or is squeezed
+    // (samba-fixed1000 frames 145-148: 8-29 flipped triangles, stretch 28-145, lossless Hausdorff
+    // 5.9% of the diagonal; a fresh cut of the same frames: stretch 1.9, no flip). Such a frame
+    // is cut afresh and the fresh cut kept if it folds less, or as little and is kFreshGain less
+    // stretched: a new layout (two IDRs, there and back) against a badly sampled frame.
+    const bool folded = opt.fresh_cut_flips > 0 && chart.stats.flipped >= opt.fresh_cut_flips;
+    const double usual = usual_stretch();
+    const bool squeezed = opt.fresh_cut_stretch > 0 && usual > 0 &&
+                          chart.stats.stretch_l2 > opt.fresh_cut_stretch * usual;
+    if (cs.is_ok() && opt.temporal && (folded || squeezed)) {
       enc::CutGraph cut;
       enc::CutGraphStats cgs;
       enc::ChartResult alt;
       fresh_builder->reset();
       if (fresh_builder->build(job.mesh, &cut, &cgs).is_ok() &&
           enc::chart_frame(job.mesh, cut, chart_options, nullptr, &alt).is_ok() &&
-          alt.stats.flipped < chart.stats.flipped) {
+          (alt.stats.flipped < chart.stats.flipped ||
+           (alt.stats.flipped == chart.stats.flipped &&
+            alt.stats.stretch_l2 * kFreshGain < chart.stats.stretch_l2))) {
         chart = std::move(alt);
         job.cut = std::move(cut);
         set_cut_stats(job.mesh, job.cut, &job.stats);
-        job.stats.layout_change = "fold";
+        job.stats.layout_change = folded ? "fold" : "squeeze";
       }
     }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
       job.stats.layout_change = "walk";
     prev_stretch = chart.stats.stretch_l2;
+    recent_stretch.push_back(chart.stats.stretch_l2);
+    if (recent_stretch.size() > kRecentFrames) recent_stretch.pop_front();
     if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {
       return Status(StatusCode::kInternal, "frame " + std::to_string(job.frame) +
                                                ": chart returned the wrong number of tiers");

@@ -465,6 +465,7 @@ TEST(Encoder, FoldedChartIsCutAfresh) {
     o.qp = 30;
     o.preset = "ultrafast";
     o.fresh_cut_flips = fresh_cut_flips;
+    o.fresh_cut_stretch = 0;  // the fold is also a squeeze: test one rule
     o.progress = [&](const FrameStats& s) { stats->push_back(s); };
     std::vector<uint8_t> bytes;
     auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
@@ -489,6 +490,61 @@ TEST(Encoder, FoldedChartIsCutAfresh) {
   EXPECT_GE(folded, 1) << "the kept cut no longer folds these frames: pick others";
   EXPECT_EQ(refolded, 0);
   EXPECT_GE(folds, 1);
+  const Decoded d = decode(bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);
+}
+
+// Real data: samba-mixed frames 0-59 (remeshed to 1000/500/250/125 vertices in turn). Under the
+// kept cut some frames' maps are squeezed (stretch 4-17 against a median of ~2.2: a strip
+// between two paths); cut afresh ("squeeze"), none may stay above twice the median.
+TEST(Encoder, SqueezedChartIsCutAfresh) {
+  const std::string dir = data_dir() + "/samba-mixed";
+  if (!std::filesystem::exists(dir + "/frame_0059.ply")) GTEST_SKIP() << "no data in " << dir;
+  const int frames = 60;
+  std::vector<TriMesh> in(frames);
+  for (int t = 0; t < frames; ++t) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%04d.ply", t);
+    ASSERT_TRUE(enc::read_mesh(dir + name, &in[size_t(t)]).is_ok());
+  }
+  auto run = [&](double fresh_cut_stretch, std::vector<FrameStats>* stats) {
+    EncoderOptions o;
+    o.tiers = {128};
+    o.qp = 30;
+    o.preset = "ultrafast";
+    o.fresh_cut_stretch = fresh_cut_stretch;
+    o.progress = [&](const FrameStats& s) { stats->push_back(s); };
+    std::vector<uint8_t> bytes;
+    auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+    EXPECT_TRUE(enc.is_ok());
+    if (!enc.is_ok()) return bytes;
+    for (int t = 0; t < frames; ++t)
+      EXPECT_TRUE(enc.value()->add_frame(in[size_t(t)], "f").is_ok());
+    EXPECT_TRUE(enc.value()->finish().is_ok());
+    return bytes;
+  };
+  auto median = [](const std::vector<FrameStats>& st) {
+    std::vector<double> v;
+    for (const auto& s : st) v.push_back(s.stretch);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<FrameStats> kept, fresh;
+  run(0, &kept);
+  const std::vector<uint8_t> bytes = run(EncoderOptions().fresh_cut_stretch, &fresh);
+  ASSERT_EQ(kept.size(), size_t(frames));
+  ASSERT_EQ(fresh.size(), size_t(frames));
+  const double mk = median(kept), mf = median(fresh);
+  int squeezed = 0, still = 0, squeezes = 0;
+  for (int t = 0; t < frames; ++t) {
+    squeezed += kept[size_t(t)].stretch > 2 * mk;
+    still += fresh[size_t(t)].stretch > 2 * mf;
+    squeezes += fresh[size_t(t)].layout_change == "squeeze";
+  }
+  EXPECT_GE(squeezed, 3) << "the kept cut no longer squeezes these frames: pick others";
+  EXPECT_EQ(still, 0);
+  EXPECT_GE(squeezes, 3);
   const Decoded d = decode(bytes, 0);
   ASSERT_EQ(d.meshes.size(), size_t(frames));
   for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);

@@ -33,8 +33,9 @@ struct FrameStats {
   bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
   // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
   // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
-  // "gop" (allocation renewed where the GOP restarts the segment), "fold" (the kept cut folded the
-  // map; this frame was cut afresh), "baseline" (--no-temporal: every
+  // "gop" (allocation renewed where the GOP restarts the segment), "fold" / "squeeze" (the kept
+  // cut folded the map / stretched it far beyond the recent frames': this frame was cut afresh),
+  // "baseline" (--no-temporal: every
   // frame is cut afresh), "other" (none of these: a bug to report).
   std::string layout_change;
   double seconds_features = 0, seconds_cut_graph = 0, seconds_chart = 0, seconds_total = 0;
@@ -85,6 +86,9 @@ struct EncoderOptions {
   // cost nothing visible, while a fresh cut costs two layouts (Samba with 1: +9.9% bytes for
   // Hausdorff 0.01437 -> 0.01418; with 3: +5.3% for 0.01409). 0 = never.
   int fresh_cut_flips = 3;
+  // Likewise for a chart whose stretch exceeds this many times the median of the last 8 frames'
+  // (a squeezed strip between two paths); 0 = never.
+  double fresh_cut_stretch = 1.5;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
