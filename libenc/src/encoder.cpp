@@ -69,10 +69,11 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
 // most 1.19x (frames 88-89); the allocation of frame 45 no longer suits frame 62 (2.44 -> 3.71,
 // 1.52x; a fresh one gives 1.82, and a lower Hausdorff distance on the frames after). The fresh
 // chart replaces the kept one only if its stretch is lower by kFreshGain: a new layout costs an
-// IDR and a jump of the geometry image, not worth it for 4.86 -> 4.47 (pcow frame 69; samba-mixed
-// 78 layouts with the gain, 81 without).
+// IDR and a jump of the geometry image, not worth it for 4.86 -> 4.47 (pcow frame 69). 2 still
+// takes Samba's 3.71 -> 1.82; against 1.25, 128 tier qp 32: samba-mixed 37 layouts instead of 40,
+// pcow 79 instead of 85, samba-fixed1000 13 instead of 14, Hausdorff mean within +-0.00025.
 constexpr double kStretchJump = 1.4;
-constexpr double kFreshGain = 1.25;
+constexpr double kFreshGain = 2.0;
 
 // B-frames per run in every tier's H.264 (access units are written in decode order with their
 // presentation frame; spec/video.md).
