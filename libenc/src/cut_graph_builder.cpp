@@ -200,6 +200,30 @@ void add_hole_loop(Frame* fr, int hole, int attach, int add_index) {
 // the parameterization (samba-mixed at 125-500 vertices: stretch 1e3-1e4, Hausdorff max 8.1% of
 // the diagonal without a limit, 7.8% with 1.25, 5.1% with 1.05; Samba has no such detours).
 constexpr double kMaxSectorDetour = 1.05;
+// A longer detour, up to kMaxCleanDetour, is kept when at most kMaxAlongside of its vertices
+// (past its first two) touch the graph: what squeezes is running alongside, not the length.
+// 128 tier qp 32 with kFreshGain 2: horse-gallop 18 -> 9 layouts (-22% bytes), samba-mixed
+// 37 -> 33, samba-fixed1000 13 -> 11, Hausdorff mean -0.0005 on both; pcow 79 -> 73 but its
+// mean +0.0025 (frames 88-106 stay on a degenerate chart; 78 layouts, +0.0004 with 0 alongside).
+constexpr double kMaxCleanDetour = 1.25;
+constexpr int kMaxAlongside = 1;
+
+// Vertices of `path` from index `skip` to the one before its end that share an edge with the graph
+// built so far.
+int alongside(const Frame& fr, const std::vector<int>& path, size_t skip) {
+  const MeshTopology& topo = *fr.topo;
+  int n = 0;
+  for (size_t i = skip; i + 1 < path.size(); ++i) {
+    const int v = path[i];
+    for (int k = topo.ring_begin[v]; k < topo.ring_begin[v + 1]; ++k) {
+      if (fr.in_graph[topo.ring_vertex[k]]) {
+        ++n;
+        break;
+      }
+    }
+  }
+  return n;
+}
 
 // Neighbours of v in ccw order (face orientation); false unless v has one closed fan.
 bool ccw_ring(const Frame& fr, int v, std::vector<int>* ring) {
@@ -995,9 +1019,15 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match, std::string*
     if (kept) {
       Addition in_sector = a;
       const char* w2 = "";
-      if (!route(fr->boundary_edge, &w2) ||
-          arc_of(*fr, a.path).back() * kMaxSectorDetour >= arc_of(*fr, in_sector.path).back()) {
+      if (!route(fr->boundary_edge, &w2)) {
         a = std::move(in_sector);
+      } else {
+        const double detour =
+            arc_of(*fr, in_sector.path).back() / std::max(arc_of(*fr, a.path).back(), 1e-300);
+        if (detour <= kMaxSectorDetour ||
+            (detour <= kMaxCleanDetour && alongside(*fr, in_sector.path, 2) <= kMaxAlongside)) {
+          a = std::move(in_sector);
+        }
       }
     } else if (!route(fr->boundary_edge, &w)) {
       return fail(w);
