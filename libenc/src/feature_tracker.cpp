@@ -13,7 +13,7 @@ namespace {
 struct Candidate {
   int vertex;
   double persistence;
-  bool strong;  // persistence >= tau (may start a new feature)
+  bool strong;  // persistence >= tau * birth_ratio (tau in the first frame): may start a feature
   int field;    // index into the candidate distance fields
 };
 
@@ -99,6 +99,7 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
   // 1. Candidate extremities: persistent maxima (weaker ones only if they continue a track).
   const double tau = opt_.persistence;
   const double tau_low = use_prev ? tau * std::clamp(opt_.keep_ratio, 0.0, 1.0) : tau;
+  const double tau_birth = use_prev ? tau * std::max(opt_.birth_ratio, 1.0) : tau;
   std::vector<Candidate> cand;
   const int max_cand = std::max(2 * opt_.max_extremities, 4);
   for (const auto& p : maxima_persistence(topo, mu.mu_n)) {
@@ -108,7 +109,7 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
     bool dup = false;
     for (const auto& c : cand) dup |= c.vertex == v;
     if (dup) continue;
-    cand.push_back({v, p.persistence, p.persistence >= tau, static_cast<int>(cand.size())});
+    cand.push_back({v, p.persistence, p.persistence >= tau_birth, static_cast<int>(cand.size())});
   }
   std::vector<int> srcs;
   for (const auto& c : cand) srcs.push_back(c.vertex);

@@ -43,6 +43,11 @@ struct FeatureOptions {
   // Temporal hysteresis: an extremity matched to a previous one survives down to
   // persistence * keep_ratio.
   double keep_ratio = 0.5;
+  // ... and an unmatched one is born only from persistence * birth_ratio up (not in the first
+  // frame): pcow's weak extremities (0.05-0.09) were born and lost again and again (128 tier qp 32:
+  // 53 layouts instead of 73, -18% bytes, Hausdorff mean 0.0181 instead of 0.0230; the Samba
+  // sequences have no births after frame 0).
+  double birth_ratio = 1.5;
   int max_extremities = 16;
   // Geodesic non-maximum suppression radius (fraction of sqrt(area)); 0 disables it.
   double nms_radius = 0.05;
