@@ -202,9 +202,9 @@ void add_hole_loop(Frame* fr, int hole, int attach, int add_index) {
 constexpr double kMaxSectorDetour = 1.05;
 // A longer detour, up to kMaxCleanDetour, is kept when at most kMaxAlongside of its vertices
 // (past its first two) touch the graph: what squeezes is running alongside, not the length.
-// 128 tier qp 32 with kFreshGain 2: horse-gallop 18 -> 9 layouts (-22% bytes), samba-mixed
-// 37 -> 33, samba-fixed1000 13 -> 11, Hausdorff mean -0.0005 on both; pcow 79 -> 73 but its
-// mean +0.0025 (frames 88-106 stay on a degenerate chart; 78 layouts, +0.0004 with 0 alongside).
+// 128 tier qp 32, against 1.05 alone: samba-mixed 37 -> 33 layouts, samba-fixed1000 13 -> 11
+// (Hausdorff mean -0.0005 on both), horse-gallop 18 -> 9 (-22% bytes), pcow 66 -> 53 (-6.5%,
+// mean -0.0003; with 0 alongside: 57 layouts, and samba-mixed 39).
 constexpr double kMaxCleanDetour = 1.25;
 constexpr int kMaxAlongside = 1;
 
