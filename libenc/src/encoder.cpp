@@ -74,6 +74,9 @@ Status with_context(const Status& s, int frame, const std::string& name, const c
 // pcow 79 instead of 85, samba-fixed1000 13 instead of 14, Hausdorff mean within +-0.00025.
 constexpr double kStretchJump = 1.4;
 constexpr double kFreshGain = 2.0;
+// A fresh cut (fresh_cut_flips / fresh_cut_stretch) replaces a squeezed chart if this much less
+// stretched: the kept cut's frame is badly sampled, not merely drifting.
+constexpr double kRecutGain = 1.25;
 
 // B-frames per run in every tier's H.264 (access units are written in decode order with their
 // presentation frame; spec/video.md).
@@ -420,7 +423,7 @@ struct Encoder::Impl {
     // A cut kept from earlier frames can route a path where the map folds or is squeezed
     // (samba-fixed1000 frames 145-148: 8-29 flipped triangles, stretch 28-145, lossless Hausdorff
     // 5.9% of the diagonal; a fresh cut of the same frames: stretch 1.9, no flip). Such a frame
-    // is cut afresh and the fresh cut kept if it folds less, or as little and is kFreshGain less
+    // is cut afresh and the fresh cut kept if it folds less, or as little and is kRecutGain less
     // stretched: a new layout (two IDRs, there and back) against a badly sampled frame.
     const bool folded = opt.fresh_cut_flips > 0 && chart.stats.flipped >= opt.fresh_cut_flips;
     const double usual = usual_stretch();
@@ -435,7 +438,7 @@ struct Encoder::Impl {
           enc::chart_frame(job.mesh, cut, chart_options, nullptr, &alt).is_ok() &&
           (alt.stats.flipped < chart.stats.flipped ||
            (alt.stats.flipped == chart.stats.flipped &&
-            alt.stats.stretch_l2 * kFreshGain < chart.stats.stretch_l2))) {
+            alt.stats.stretch_l2 * kRecutGain < chart.stats.stretch_l2))) {
         chart = std::move(alt);
         job.cut = std::move(cut);
         set_cut_stats(job.mesh, job.cut, &job.stats);

@@ -445,14 +445,14 @@ TEST(Encoder, SambaFramesEndToEnd) {
   (void)worst;
 }
 
-// Real data: samba-fixed1000 frames 71-149. The cut kept from frame 71 on routes a path where the
-// map of frame 146 folds (5 flipped triangles without the fresh cut, polished); such frames must
-// be cut afresh ("fold") and come out with fewer than fresh_cut_flips flipped triangles, every
-// frame watertight.
+// Real data: pcow frames 140-175. The cut kept from frame 140 on routes paths where the maps of
+// frames 154-175 fold (2-150 flipped triangles without fresh cuts, polished); such frames must be
+// cut afresh ("fold") and come out with fewer than fresh_cut_flips flipped triangles, every frame
+// watertight.
 TEST(Encoder, FoldedChartIsCutAfresh) {
-  const std::string dir = data_dir() + "/samba-fixed1000";
-  if (!std::filesystem::exists(dir + "/frame_0149.ply")) GTEST_SKIP() << "no data in " << dir;
-  const int first = 71, frames = 79;
+  const std::string dir = data_dir() + "/pcow";
+  if (!std::filesystem::exists(dir + "/frame_0175.ply")) GTEST_SKIP() << "no data in " << dir;
+  const int first = 140, frames = 36;
   std::vector<TriMesh> in(frames);
   for (int t = 0; t < frames; ++t) {
     char name[64];

@@ -87,8 +87,12 @@ struct EncoderOptions {
   // Hausdorff 0.01437 -> 0.01418; with 3: +5.3% for 0.01409). 0 = never.
   int fresh_cut_flips = 3;
   // Likewise for a chart whose stretch exceeds this many times the median of the last 8 frames'
-  // (a squeezed strip between two paths); 0 = never.
-  double fresh_cut_stretch = 1.5;
+  // (a squeezed strip between two paths); 0 = never. Each fresh cut is two layout jumps in the
+  // temporal MSE. Samba-mixed, 128 tier, qp 32 (bytes / Hausdorff mean, max / temporal MSE):
+  // 0: 317,878 / 0.0176, 0.053 / 211; 3: 326,267 / 0.0170, 0.039 / 247; 2: 331,203 / 0.0160,
+  // 0.039 / 473; 1.5: 337,918 / 0.0149, 0.036 / 587 (samba-fixed1000's temporal MSE 55.8 with 0,
+  // 72.7 with 2 or 3, 91.6 with 1.5; Samba has no such frame).
+  double fresh_cut_stretch = 2.0;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
