@@ -267,5 +267,59 @@ TEST(FeatureTracker, FeatureAppearsAndVanishes) {
   EXPECT_EQ(new_ids, 1);
 }
 
+// The body of FeatureAppearsAndVanishes with the head lowered by `flatten` (0: full head).
+TriMesh lowered_head(double flatten) {
+  TriMesh m = testmesh::icosphere(4);
+  for (auto& v : m.V) {
+    double r = testmesh::protrusion_radius(v);
+    const double ang = std::acos(std::clamp(v.z(), -1.0, 1.0));
+    r -= flatten * std::exp(-(ang / 0.28) * (ang / 0.28));
+    v *= r;
+  }
+  return m;
+}
+
+// Persistence of the mu maximum nearest the head tip (+z), 0 if there is none near it.
+double head_persistence(const Prepared& p) {
+  double best = 0;
+  for (const auto& q : maxima_persistence(p.topo, p.mu.mu_n)) {
+    const Eigen::Vector3d& x = p.mesh.V[size_t(q.extremum)];
+    if (x.normalized().z() > 0.9) best = std::max(best, q.persistence);
+  }
+  return best;
+}
+
+// Birth hysteresis: after the first frame, an unmatched maximum becomes an extremity only from
+// persistence * birth_ratio; a weak head that a first frame would take is not born later.
+TEST(FeatureTracker, WeakNewExtremityIsNotBorn) {
+  const double tau = FeatureOptions().persistence, ratio = FeatureOptions().birth_ratio;
+  ASSERT_GT(ratio, 1.0);
+  // A head lowered until its persistence lies between tau and tau * birth_ratio.
+  double flatten = -1, pers = 0;
+  for (double f = 0; f <= 0.8 && flatten < 0; f += 0.02) {
+    const double pr = head_persistence(prepare(lowered_head(f)));
+    if (pr > 1.05 * tau && pr < 0.95 * tau * ratio) flatten = f, pers = pr;
+  }
+  ASSERT_GE(flatten, 0)
+      << "no head persistence between tau and tau * birth_ratio: adjust the shape";
+  Prepared flat = prepare(lowered_head(0.8)), weak = prepare(lowered_head(flatten));
+  auto extremities = [&](double birth_ratio, bool first_weak) {
+    FeatureOptions o;
+    o.birth_ratio = birth_ratio;
+    FeatureTracker tracker(o);
+    FeatureFrame a, b;
+    if (!first_weak) {
+      EXPECT_TRUE(tracker.track(flat.mesh, flat.topo, flat.len, flat.mu, nullptr, &a).is_ok());
+    }
+    EXPECT_TRUE(tracker.track(weak.mesh, weak.topo, weak.len, weak.mu, nullptr, &b).is_ok());
+    return b.extremities.size();
+  };
+  const size_t in_first = extremities(ratio, true), born = extremities(1.0, false),
+               held = extremities(ratio, false);
+  EXPECT_EQ(in_first, 5u) << "head persistence " << pers << " (tau " << tau << ")";
+  EXPECT_EQ(born, 5u) << "without the hysteresis the head is born";
+  EXPECT_EQ(held, 4u) << "head persistence " << pers << " < tau * birth_ratio: not born";
+}
+
 }  // namespace
 }  // namespace giv::enc
