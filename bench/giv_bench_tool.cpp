@@ -142,21 +142,21 @@ int cmd_encode(int argc, char** argv) {
       static_cast<unsigned long long>(bytes), seconds, read_seconds,
       stats.empty() ? 0.0 : stats.size() / (seconds - read_seconds), mse_n ? mse_sum / mse_n : -1.0,
       layouts, change_json.c_str());
-  for (size_t i = 0; i < stats.size(); ++i)
-    std::printf("%s%.6g", i ? ", " : "", stats[i].temporal_mse_8bit);
-  // Chart diagnostics per frame: stretch, flipped triangles, filled-in samples.
-  std::printf("], \"stretch\": [");
-  for (size_t i = 0; i < stats.size(); ++i) std::printf("%s%.6g", i ? ", " : "", stats[i].stretch);
-  std::printf("], \"flipped\": [");
-  for (size_t i = 0; i < stats.size(); ++i) std::printf("%s%d", i ? ", " : "", stats[i].flipped);
-  std::printf("], \"extremities\": [");
-  for (size_t i = 0; i < stats.size(); ++i)
-    std::printf("%s%d", i ? ", " : "", stats[i].extremities);
-  std::printf("], \"cut_length\": [");
-  for (size_t i = 0; i < stats.size(); ++i)
-    std::printf("%s%.5g", i ? ", " : "", stats[i].cut_length);
-  std::printf("], \"unfilled\": [");
-  for (size_t i = 0; i < stats.size(); ++i) std::printf("%s%d", i ? ", " : "", stats[i].unfilled);
+  // Per-frame arrays: temporal MSE, then the chart diagnostics (stretch, flipped triangles,
+  // features, cut length, filled-in samples).
+  auto array = [&](const char* name, const char* fmt, auto get) {
+    if (name) std::printf("], \"%s\": [", name);
+    for (size_t i = 0; i < stats.size(); ++i) {
+      if (i) std::printf(", ");
+      std::printf(fmt, get(stats[i]));
+    }
+  };
+  array(nullptr, "%.6g", [](const giv::FrameStats& s) { return s.temporal_mse_8bit; });
+  array("stretch", "%.6g", [](const giv::FrameStats& s) { return s.stretch; });
+  array("flipped", "%d", [](const giv::FrameStats& s) { return s.flipped; });
+  array("extremities", "%d", [](const giv::FrameStats& s) { return s.extremities; });
+  array("cut_length", "%.5g", [](const giv::FrameStats& s) { return s.cut_length; });
+  array("unfilled", "%d", [](const giv::FrameStats& s) { return s.unfilled; });
   std::printf("]}\n");
   return error.empty() ? 0 : 1;
 }

@@ -162,8 +162,7 @@ struct Encoder::Impl {
   enc::BoundaryAllocation allocation;
   bool have_allocation = false;
   std::optional<enc::GeometryImage> prev_tier0;
-  double prev_stretch = 0;            // tier-0 stretch of the previous frame's chart
-  std::deque<double> recent_stretch;  // of the last kRecentFrames charts
+  std::deque<double> recent_stretch;  // tier-0 stretch of the last kRecentFrames charts
   static constexpr size_t kRecentFrames = 8;
   double usual_stretch() const {  // median of recent_stretch, 0 if none
     if (recent_stretch.empty()) return 0;
@@ -409,8 +408,8 @@ struct Encoder::Impl {
       chart = enc::ChartResult();
       cs = enc::chart_frame(job.mesh, job.cut, chart_options, nullptr, &chart);
       job.stats.layout_change = "chart";
-    } else if (cs.is_ok() && chart.stats.allocation_reused && prev_stretch > 0 &&
-               chart.stats.stretch_l2 > kStretchJump * prev_stretch) {
+    } else if (cs.is_ok() && chart.stats.allocation_reused && !recent_stretch.empty() &&
+               chart.stats.stretch_l2 > kStretchJump * recent_stretch.back()) {
       // The kept allocation no longer suits this frame's path lengths (a branch node slid along
       // the cut). A fresh layout costs an IDR and a jump of the geometry image, not quality.
       enc::ChartResult fresh;
@@ -448,7 +447,6 @@ struct Encoder::Impl {
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
       job.stats.layout_change = "walk";
-    prev_stretch = chart.stats.stretch_l2;
     recent_stretch.push_back(chart.stats.stretch_l2);
     if (recent_stretch.size() > kRecentFrames) recent_stretch.pop_front();
     if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {

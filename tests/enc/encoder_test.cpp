@@ -412,17 +412,37 @@ std::string data_dir() {
   return (repo / ".." / "shared" / "data").string();
 }
 
+// Frames first .. first + count - 1 of a data folder (frame_NNNN.ply); false if one does not read.
+bool read_frames(const std::string& dir, int first, int count, std::vector<TriMesh>* out) {
+  out->assign(size_t(count), TriMesh());
+  for (int t = 0; t < count; ++t) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%04d.ply", first + t);
+    if (!enc::read_mesh(dir + name, &(*out)[size_t(t)]).is_ok()) return false;
+  }
+  return true;
+}
+
+// Encodes `in` with `o`, collecting every frame's statistics; the file's bytes.
+std::vector<uint8_t> encode_collecting(EncoderOptions o, const std::vector<TriMesh>& in,
+                                       std::vector<FrameStats>* stats) {
+  o.progress = [stats](const FrameStats& s) { stats->push_back(s); };
+  std::vector<uint8_t> bytes;
+  auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+  EXPECT_TRUE(enc.is_ok());
+  if (!enc.is_ok()) return bytes;
+  for (const TriMesh& m : in) EXPECT_TRUE(enc.value()->add_frame(m, "f").is_ok());
+  EXPECT_TRUE(enc.value()->finish().is_ok());
+  return bytes;
+}
+
 // Real data: the first frames of Samba at 8 bits (also covers the 8-bit path end to end).
 TEST(Encoder, SambaFramesEndToEnd) {
   const std::string dir = data_dir() + "/samba";
   if (!std::filesystem::exists(dir + "/frame_0000.ply")) GTEST_SKIP() << "no samba data in " << dir;
   const int frames = 6;
-  std::vector<TriMesh> in(frames);
-  for (int t = 0; t < frames; ++t) {
-    char name[64];
-    std::snprintf(name, sizeof name, "/frame_%04d.ply", t);
-    ASSERT_TRUE(enc::read_mesh(dir + name, &in[t]).is_ok());
-  }
+  std::vector<TriMesh> in;
+  ASSERT_TRUE(read_frames(dir, 0, frames, &in));
   EncoderOptions o;
   o.tiers = {64};
   o.bit_depth = 8;
@@ -452,13 +472,9 @@ TEST(Encoder, SambaFramesEndToEnd) {
 TEST(Encoder, FoldedChartIsCutAfresh) {
   const std::string dir = data_dir() + "/pcow";
   if (!std::filesystem::exists(dir + "/frame_0175.ply")) GTEST_SKIP() << "no data in " << dir;
-  const int first = 140, frames = 36;
-  std::vector<TriMesh> in(frames);
-  for (int t = 0; t < frames; ++t) {
-    char name[64];
-    std::snprintf(name, sizeof name, "/frame_%04d.ply", first + t);
-    ASSERT_TRUE(enc::read_mesh(dir + name, &in[size_t(t)]).is_ok());
-  }
+  const int frames = 36;
+  std::vector<TriMesh> in;
+  ASSERT_TRUE(read_frames(dir, 140, frames, &in));
   auto run = [&](int fresh_cut_flips, std::vector<FrameStats>* stats) {
     EncoderOptions o;
     o.tiers = {128};
@@ -466,15 +482,7 @@ TEST(Encoder, FoldedChartIsCutAfresh) {
     o.preset = "ultrafast";
     o.fresh_cut_flips = fresh_cut_flips;
     o.fresh_cut_stretch = 0;  // the fold is also a squeeze: test one rule
-    o.progress = [&](const FrameStats& s) { stats->push_back(s); };
-    std::vector<uint8_t> bytes;
-    auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
-    EXPECT_TRUE(enc.is_ok());
-    if (!enc.is_ok()) return bytes;
-    for (int t = 0; t < frames; ++t)
-      EXPECT_TRUE(enc.value()->add_frame(in[size_t(t)], "f").is_ok());
-    EXPECT_TRUE(enc.value()->finish().is_ok());
-    return bytes;
+    return encode_collecting(o, in, stats);
   };
   std::vector<FrameStats> kept, fresh;
   run(0, &kept);
@@ -502,27 +510,15 @@ TEST(Encoder, SqueezedChartIsCutAfresh) {
   const std::string dir = data_dir() + "/samba-mixed";
   if (!std::filesystem::exists(dir + "/frame_0059.ply")) GTEST_SKIP() << "no data in " << dir;
   const int frames = 60;
-  std::vector<TriMesh> in(frames);
-  for (int t = 0; t < frames; ++t) {
-    char name[64];
-    std::snprintf(name, sizeof name, "/frame_%04d.ply", t);
-    ASSERT_TRUE(enc::read_mesh(dir + name, &in[size_t(t)]).is_ok());
-  }
+  std::vector<TriMesh> in;
+  ASSERT_TRUE(read_frames(dir, 0, frames, &in));
   auto run = [&](double fresh_cut_stretch, std::vector<FrameStats>* stats) {
     EncoderOptions o;
     o.tiers = {128};
     o.qp = 30;
     o.preset = "ultrafast";
     o.fresh_cut_stretch = fresh_cut_stretch;
-    o.progress = [&](const FrameStats& s) { stats->push_back(s); };
-    std::vector<uint8_t> bytes;
-    auto enc = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
-    EXPECT_TRUE(enc.is_ok());
-    if (!enc.is_ok()) return bytes;
-    for (int t = 0; t < frames; ++t)
-      EXPECT_TRUE(enc.value()->add_frame(in[size_t(t)], "f").is_ok());
-    EXPECT_TRUE(enc.value()->finish().is_ok());
-    return bytes;
+    return encode_collecting(o, in, stats);
   };
   auto median = [](const std::vector<FrameStats>& st) {
     std::vector<double> v;
