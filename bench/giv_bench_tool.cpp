@@ -143,7 +143,7 @@ int cmd_encode(int argc, char** argv) {
       stats.empty() ? 0.0 : stats.size() / (seconds - read_seconds), mse_n ? mse_sum / mse_n : -1.0,
       layouts, change_json.c_str());
   // Per-frame arrays: temporal MSE, then the chart diagnostics (stretch, flipped triangles,
-  // features, cut length, filled-in samples).
+  // features, cut length, filled-in samples, layout changes).
   auto array = [&](const char* name, const char* fmt, auto get) {
     if (name) std::printf("], \"%s\": [", name);
     for (size_t i = 0; i < stats.size(); ++i) {
@@ -157,6 +157,9 @@ int cmd_encode(int argc, char** argv) {
   array("extremities", "%d", [](const giv::FrameStats& s) { return s.extremities; });
   array("cut_length", "%.5g", [](const giv::FrameStats& s) { return s.cut_length; });
   array("unfilled", "%d", [](const giv::FrameStats& s) { return s.unfilled; });
+  // Why a new layout started at the frame ("" where none did).
+  array("layout_change", "\"%s\"",
+        [](const giv::FrameStats& s) { return s.new_layout ? s.layout_change.c_str() : ""; });
   std::printf("]}\n");
   return error.empty() ? 0 : 1;
 }

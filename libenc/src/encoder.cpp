@@ -116,6 +116,7 @@ struct Job {
   std::string name;
   enc::TriMesh mesh;
   enc::CutGraph cut;
+  int cut_gen = 0;  // generation of the builder that cut it (Impl::cut_gen)
   FrameStats stats;
 };
 
@@ -153,8 +154,16 @@ struct Encoder::Impl {
 
   // Cut-graph stage (caller's thread).
   std::unique_ptr<enc::CutGraphBuilder> builder;
-  // Fresh cuts for frames whose kept cut folds the map (chart stage, one committer at a time).
+  int builder_gen = 0;  // the generation `builder` continues (cut_gen when up to date)
+  // Fresh cuts for frames whose kept cut folds or squeezes the map (chart stage, one committer
+  // at a time). A fresh cut that is kept is followed from then on: its builder becomes
+  // track_builder and cut_gen is bumped; frames already cut by `builder` (an older generation)
+  // are cut again by track_builder at their commit, and the cut stage takes track_builder over
+  // once those are committed. Following the fresh cut costs one layout jump, not two (there and
+  // back to a cut that squeezes the map).
   std::unique_ptr<enc::CutGraphBuilder> fresh_builder;
+  std::unique_ptr<enc::CutGraphBuilder> track_builder;
+  int cut_gen = 0;  // written by the committer under mu
   int next_frame = 0;
 
   // Chart stage: the committing chart thread, or the caller's thread when threads == 1.
@@ -399,6 +408,10 @@ struct Encoder::Impl {
   // `first` is the frame's first chart_frame call, made with the allocation this (sequential)
   // point passes: the rest of the stage is the same whoever computed it.
   Status chart_stage(Job job, FirstChart first) {
+    if (job.cut_gen != cut_gen) {  // cut before a fresh cut that is followed
+      GIV_RETURN_IF_ERROR(recut(&job));
+      first = first_chart(job, reuse_decision(job), allocation);
+    }
     const Clock::time_point t0 = Clock::now();
     const bool reuse = first.reuse;
     Status cs = std::move(first.status);
@@ -423,7 +436,8 @@ struct Encoder::Impl {
     // (samba-fixed1000 frames 145-148: 8-29 flipped triangles, stretch 28-145, lossless Hausdorff
     // 5.9% of the diagonal; a fresh cut of the same frames: stretch 1.9, no flip). Such a frame
     // is cut afresh and the fresh cut kept if it folds less, or as little and is kRecutGain less
-    // stretched: a new layout (two IDRs, there and back) against a badly sampled frame.
+    // stretched, and followed by the next frames (track_builder): a new layout against a badly
+    // sampled frame.
     const bool folded = opt.fresh_cut_flips > 0 && chart.stats.flipped >= opt.fresh_cut_flips;
     const double usual = usual_stretch();
     const bool squeezed = opt.fresh_cut_stretch > 0 && usual > 0 &&
@@ -442,6 +456,9 @@ struct Encoder::Impl {
         job.cut = std::move(cut);
         set_cut_stats(job.mesh, job.cut, &job.stats);
         job.stats.layout_change = folded ? "fold" : "squeeze";
+        std::swap(track_builder, fresh_builder);
+        std::lock_guard<std::mutex> g(mu);
+        ++cut_gen;
       }
     }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
@@ -502,6 +519,36 @@ struct Encoder::Impl {
     job.stats.seconds_total += job.stats.seconds_chart;
     if (opt.progress) opt.progress(job.stats);
     return Status::ok();
+  }
+
+  // Cuts a frame again with track_builder (the followed fresh cut), as add_frame does.
+  Status recut(Job* job) {
+    const Clock::time_point t0 = Clock::now();
+    enc::CutGraphStats cgs;
+    Status s = track_builder->build(job->mesh, &job->cut, &cgs);
+    if (!s.is_ok()) {
+      track_builder->reset();
+      cgs = enc::CutGraphStats();
+      s = track_builder->build(job->mesh, &job->cut, &cgs);
+    }
+    GIV_RETURN_IF_ERROR(with_context(s, job->frame, job->name, "cut graph"));
+    job->cut_gen = cut_gen;
+    job->stats.layout_change = cgs.structure_changed ? "structure:" + cgs.change : "";
+    set_cut_stats(job->mesh, job->cut, &job->stats);
+    job->stats.seconds_cut_graph += since(t0);
+    job->stats.seconds_total += since(t0);
+    return Status::ok();
+  }
+
+  // Before the cut stage cuts a frame: takes track_builder over when a fresh cut is followed,
+  // once every earlier frame is committed (track_builder has then cut them all).
+  void follow_fresh_cut() {
+    std::unique_lock<std::mutex> l(mu);
+    if (builder_gen == cut_gen) return;
+    cv.wait(l, [this] { return (window.empty() && !committing) || !error.is_ok(); });
+    if (!error.is_ok()) return;
+    std::swap(builder, track_builder);
+    builder_gen = cut_gen;
   }
 
   // Quantizes the open segment with one origin/extent, codes every tier, writes the segment.
@@ -662,9 +709,8 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   cg.threads = std::max(1, o.threads);
   cg.rotation_period = o.gop;
   impl->builder = std::make_unique<enc::CutGraphBuilder>(cg);
-  cg.temporal = false;
-  cg.threads = 1;
   impl->fresh_builder = std::make_unique<enc::CutGraphBuilder>(cg);
+  impl->track_builder = std::make_unique<enc::CutGraphBuilder>(cg);
   impl->chart_options.grid_sizes = o.tiers;
   impl->chart_options.stretch_iterations = o.stretch_iterations;
 
@@ -706,6 +752,8 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   for (const auto& w : report.warnings)
     job.stats.warnings += (job.stats.warnings.empty() ? "" : "; ") + w;
 
+  if (m.opt.temporal) m.follow_fresh_cut();
+  job.cut_gen = m.builder_gen;
   const Clock::time_point t1 = Clock::now();
   if (!m.opt.temporal) m.builder->reset();  // baseline: every frame cut from scratch
   enc::CutGraphStats cgs;

@@ -546,6 +546,39 @@ TEST(Encoder, SqueezedChartIsCutAfresh) {
   for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);
 }
 
+// Real data: samba-mixed frames 0-59 again. A fresh cut that is kept is followed by the next
+// frames (one layout jump, not a jump there and back to the squeezing cut), also by frames
+// already cut ahead when threads >= 2: the file is the same with 1 and 2 threads. With a GOP
+// longer than the run, a new layout no rule names ("gop", "other") is such a way back.
+TEST(Encoder, FreshCutIsFollowed) {
+  const std::string dir = data_dir() + "/samba-mixed";
+  if (!std::filesystem::exists(dir + "/frame_0059.ply")) GTEST_SKIP() << "no data in " << dir;
+  const int frames = 60;
+  std::vector<TriMesh> in;
+  ASSERT_TRUE(read_frames(dir, 0, frames, &in));
+  auto run = [&](int threads, std::vector<FrameStats>* stats) {
+    EncoderOptions o;
+    o.tiers = {128};
+    o.qp = 30;
+    o.preset = "ultrafast";
+    o.gop = 1000;
+    o.threads = threads;
+    return encode_collecting(o, in, stats);
+  };
+  std::vector<FrameStats> two, one;
+  const std::vector<uint8_t> bytes = run(2, &two);
+  EXPECT_TRUE(bytes == run(1, &one)) << "output depends on the thread count";
+  ASSERT_EQ(two.size(), size_t(frames));
+  int fresh = 0;
+  for (int t = 0; t < frames; ++t) {
+    const FrameStats& s = two[size_t(t)];
+    fresh += s.layout_change == "squeeze" || s.layout_change == "fold";
+    EXPECT_FALSE(s.new_layout && (s.layout_change == "gop" || s.layout_change == "other"))
+        << "frame " << t << " went back to an earlier cut";
+  }
+  EXPECT_GE(fresh, 3) << "no longer enough fresh cuts in these frames: pick others";
+}
+
 // The synthetic performer's arms and legs are long protrusions cut along their length: a plain
 // mean-value map squeezes them exponentially towards the cut tips (measured: 5% of the diagonal
 // of the input farther than that from the lossless decoded surface at N = 128). The encoder's

@@ -34,9 +34,9 @@ struct FrameStats {
   // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
   // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
   // "gop" (allocation renewed where the GOP restarts the segment), "fold" / "squeeze" (the kept
-  // cut folded the map / stretched it far beyond the recent frames': this frame was cut afresh),
-  // "baseline" (--no-temporal: every
-  // frame is cut afresh), "other" (none of these: a bug to report).
+  // cut folded the map / stretched it far beyond the recent frames': this frame was cut afresh,
+  // and the next frames follow the fresh cut), "baseline" (--no-temporal: every frame is cut
+  // afresh), "other" (none of these: a bug to report).
   std::string layout_change;
   double seconds_features = 0, seconds_cut_graph = 0, seconds_chart = 0, seconds_total = 0;
   // MSE between this frame's tier-0 geometry image and the previous frame's, per coordinate, in
@@ -83,15 +83,16 @@ struct EncoderOptions {
   // can run a path where the map folds: samba-fixed1000 frames 145-148 had 8-29 flipped
   // triangles and a lossless Hausdorff distance of 5.9% of the diagonal (qp 32: mean 0.0162 ->
   // 0.0152, max 0.058 -> 0.036, +2.1% bytes). Single flips come from the stretch reweighting and
-  // cost nothing visible, while a fresh cut costs two layouts (Samba with 1: +9.9% bytes for
-  // Hausdorff 0.01437 -> 0.01418; with 3: +5.3% for 0.01409). 0 = never.
+  // cost nothing visible, while a fresh cut costs a new layout (Samba with 1, when a fresh cut
+  // was two layouts, there and back: +9.9% bytes for Hausdorff 0.01437 -> 0.01418; with 3: +5.3%
+  // for 0.01409). The frames after a fresh cut that is kept follow it. 0 = never.
   int fresh_cut_flips = 3;
   // Likewise for a chart whose stretch exceeds this many times the median of the last 8 frames'
-  // (a squeezed strip between two paths); 0 = never. Each fresh cut is two layout jumps in the
+  // (a squeezed strip between two paths); 0 = never. Each fresh cut is a layout jump in the
   // temporal MSE. Samba-mixed, 128 tier, qp 32 (bytes / Hausdorff mean, max / temporal MSE):
-  // 0: 317,878 / 0.0176, 0.053 / 211; 3: 326,267 / 0.0170, 0.039 / 247; 2: 331,203 / 0.0160,
-  // 0.039 / 473; 1.5: 337,918 / 0.0149, 0.036 / 587 (samba-fixed1000's temporal MSE 55.8 with 0,
-  // 72.7 with 2 or 3, 91.6 with 1.5; Samba has no such frame).
+  // 0: 317,878 / 0.0176, 0.053 / 211; 3: 323,982 / 0.0164, 0.043 / 290; 2: 311,288 / 0.0160,
+  // 0.040 / 251; 1.5: 317,586 / 0.0152, 0.024 / 510 (samba-fixed1000: 0: 207,670 / 0.0157 /
+  // 55.8; 2: 201,507 / 0.0152 / 61.5; 1.5: 202,746 / 0.0153 / 59.6; Samba has no such frame).
   double fresh_cut_stretch = 2.0;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
