@@ -69,6 +69,8 @@ struct EncoderOptions {
   int threads = 2;  // 1: everything on the caller's thread; >= 2: the caller's thread builds
                     // cut graphs while `threads` chart threads chart up to 4 frames ahead and
                     // commit them in order (coding, writing). x264 always runs single-threaded.
+                    // After a fresh cut is kept (fresh_cut_*), frames cut ahead are cut again
+                    // and the pipeline drains once (pcow at 128, qp 32: 7.5 -> 9.4 s wall).
   // x264 preset. veryslow: -9% bytes at equal Hausdorff distance against medium on Samba (128 tier,
   // qp 30-38), for ~6 ms more x264 CPU per frame (charting costs ~0.65 s per frame).
   std::string preset = "veryslow";
