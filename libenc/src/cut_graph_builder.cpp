@@ -200,12 +200,8 @@ void add_hole_loop(Frame* fr, int hole, int attach, int add_index) {
 // the parameterization (samba-mixed at 125-500 vertices: stretch 1e3-1e4, Hausdorff max 8.1% of
 // the diagonal without a limit, 7.8% with 1.25, 5.1% with 1.05; Samba has no such detours).
 constexpr double kMaxSectorDetour = 1.05;
-// A longer detour, up to kMaxCleanDetour, is kept when at most kMaxAlongside of its vertices
-// (past its first two) touch the graph: what squeezes is running alongside, not the length.
-// 128 tier qp 32, against 1.05 alone: samba-mixed 37 -> 33 layouts, samba-fixed1000 13 -> 11
-// (Hausdorff mean -0.0005 on both), horse-gallop 18 -> 9 (-22% bytes), pcow 66 -> 53 (-6.5%,
-// mean -0.0003; with 0 alongside: 57 layouts, and samba-mixed 39).
-constexpr double kMaxCleanDetour = 1.25;
+// A longer detour, up to CutGraphOptions::max_clean_detour, is kept when at most kMaxAlongside of
+// its vertices (past its first two) touch the graph.
 constexpr int kMaxAlongside = 1;
 
 // Vertices of `path` from index `skip` to the one before its end that share an edge with the graph
@@ -1024,8 +1020,8 @@ bool temporal(Frame* fr, const Prior& prior, double* seconds_match, std::string*
       } else {
         const double detour =
             arc_of(*fr, in_sector.path).back() / std::max(arc_of(*fr, a.path).back(), 1e-300);
-        if (detour <= kMaxSectorDetour ||
-            (detour <= kMaxCleanDetour && alongside(*fr, in_sector.path, 2) <= kMaxAlongside)) {
+        if (detour <= kMaxSectorDetour || (detour <= fr->opt->max_clean_detour &&
+                                           alongside(*fr, in_sector.path, 2) <= kMaxAlongside)) {
           a = std::move(in_sector);
         }
       }

@@ -31,6 +31,12 @@ struct CutGraphOptions {
   // Temporal mode: each path leaves its attachment node in the previous frame's sector (between
   // the same neighbouring cut edges), so the rotation at nodes and the boundary walk repeat.
   bool keep_rotation = true;
+  // A path kept in its sector may be up to 1.05x longer than the free one, or up to this much
+  // when at most one of its vertices runs alongside the graph: what squeezes the map is running
+  // alongside, not the length. 128 tier qp 32, against 1.05 alone: samba-mixed 37 -> 33 layouts,
+  // samba-fixed1000 13 -> 11 (Hausdorff mean -0.0005 on both), horse-gallop 18 -> 9 (-22% bytes),
+  // pcow 66 -> 53 (-6.5%, mean -0.0003; with 0 vertices alongside: 57 layouts, samba-mixed 39).
+  double max_clean_detour = 1.25;
   // > 0: after this many frames with the same structure and rotation, one frame is built with a
   // free rotation. The encoder passes its GOP, where the segment restarts with an IDR anyway: the
   // rotation kept since then may no longer be the natural one (Samba frames 100-160: Hausdorff

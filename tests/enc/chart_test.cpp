@@ -12,6 +12,7 @@
 #include "cut_graph_builder.hpp"
 #include "mesh_io.hpp"
 #include "mesh_validate.hpp"
+#include "test_data.hpp"
 
 namespace giv::enc {
 namespace {
@@ -281,12 +282,7 @@ TEST(Chart, RejectsBadOptions) {
   EXPECT_TRUE(chart_frame(m, cut, o, nullptr, &r).is_ok());
 }
 
-std::string data_dir() {
-  if (const char* d = std::getenv("GIV_DATA")) return d;
-  // Default: ../shared/data relative to the repository (this file is tests/enc/ in it).
-  const auto repo = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-  return (repo / ".." / "shared" / "data").string();
-}
+using testdata::data_dir;
 
 TEST(Chart, SambaFrames) {
   const std::string f0 = data_dir() + "/samba/frame_0000.ply",

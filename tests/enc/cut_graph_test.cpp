@@ -12,6 +12,7 @@
 #include "geodesic.hpp"
 #include "handle_loops.hpp"
 #include "mesh_topology.hpp"
+#include "test_data.hpp"
 
 namespace giv::enc {
 namespace {
@@ -306,10 +307,7 @@ bool read_samba_ply(const std::string& path, TriMesh* m) {
   return true;
 }
 
-std::string data_dir() {
-  const char* env = std::getenv("GIV_DATA");
-  return env ? env : "../shared/data";
-}
+using testdata::data_dir;
 
 struct SambaRun {
   int frames = 0, key_changes = 0, min_ext = 1000, max_ext = 0, temporal_frames = 0;

@@ -18,6 +18,7 @@
 #include "mesh_io.hpp"
 #include "mesh_topology.hpp"
 #include "synth.hpp"
+#include "test_data.hpp"
 #include "writer/container_writer.hpp"
 
 #ifdef GIV_HAVE_AVCODEC_ADAPTER
@@ -406,22 +407,8 @@ TEST(Encoder, IdrAtEverySegmentStart) {
   }
 }
 
-std::string data_dir() {
-  if (const char* d = std::getenv("GIV_DATA")) return d;
-  const auto repo = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-  return (repo / ".." / "shared" / "data").string();
-}
-
-// Frames first .. first + count - 1 of a data folder (frame_NNNN.ply); false if one does not read.
-bool read_frames(const std::string& dir, int first, int count, std::vector<TriMesh>* out) {
-  out->assign(size_t(count), TriMesh());
-  for (int t = 0; t < count; ++t) {
-    char name[64];
-    std::snprintf(name, sizeof name, "/frame_%04d.ply", first + t);
-    if (!enc::read_mesh(dir + name, &(*out)[size_t(t)]).is_ok()) return false;
-  }
-  return true;
-}
+using enc::testdata::data_dir;
+using enc::testdata::read_frames;
 
 // Encodes `in` with `o`, collecting every frame's statistics; the file's bytes.
 std::vector<uint8_t> encode_collecting(EncoderOptions o, const std::vector<TriMesh>& in,

@@ -15,6 +15,7 @@
 #include "mesh_io.hpp"
 #include "mesh_topology.hpp"
 #include "mesh_validate.hpp"
+#include "test_data.hpp"
 #include "writer/container_writer.hpp"
 
 #ifdef GIV_HAVE_AVCODEC_ADAPTER
@@ -273,11 +274,7 @@ TEST(Robustness, MoatKeepsCutPathsOffHoles) {
   EXPECT_LT(worst_with, worst_without);
 }
 
-std::string data_dir() {
-  if (const char* d = std::getenv("GIV_DATA")) return d;
-  const auto repo = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path();
-  return (repo / ".." / "shared" / "data").string();
-}
+using testdata::data_dir;
 
 // Real data that used to fail: tvmc-pent frames 0-1 (zero-length edges: "heat method: no valid
 // source", "solve diverged") and tvmc-dancer's largest components (frames 0 and 2 "solve
