@@ -129,6 +129,19 @@ void set_cut_stats(const enc::TriMesh& mesh, const enc::CutGraph& cut, FrameStat
       st->cut_length += (mesh.V[size_t(p.vertices[i])] - mesh.V[size_t(p.vertices[i - 1])]).norm();
 }
 
+// Cuts `mesh` with `b`. When the temporal prior cannot follow the frame, cuts it from scratch (a
+// new layout follows).
+Status cut_frame(enc::CutGraphBuilder* b, bool temporal, const enc::TriMesh& mesh,
+                 enc::CutGraph* cut, enc::CutGraphStats* cgs) {
+  Status s = b->build(mesh, cut, cgs);
+  if (!s.is_ok() && temporal) {
+    b->reset();
+    *cgs = enc::CutGraphStats();
+    s = b->build(mesh, cut, cgs);
+  }
+  return s;
+}
+
 bool same_allocation(const enc::BoundaryAllocation& a, const enc::BoundaryAllocation& b) {
   return a.structure_key == b.structure_key && a.walk == b.walk && a.intervals == b.intervals;
 }
@@ -525,13 +538,9 @@ struct Encoder::Impl {
   Status recut(Job* job) {
     const Clock::time_point t0 = Clock::now();
     enc::CutGraphStats cgs;
-    Status s = track_builder->build(job->mesh, &job->cut, &cgs);
-    if (!s.is_ok()) {
-      track_builder->reset();
-      cgs = enc::CutGraphStats();
-      s = track_builder->build(job->mesh, &job->cut, &cgs);
-    }
-    GIV_RETURN_IF_ERROR(with_context(s, job->frame, job->name, "cut graph"));
+    GIV_RETURN_IF_ERROR(
+        with_context(cut_frame(track_builder.get(), true, job->mesh, &job->cut, &cgs), job->frame,
+                     job->name, "cut graph"));
     job->cut_gen = cut_gen;
     job->stats.layout_change = cgs.structure_changed ? "structure:" + cgs.change : "";
     set_cut_stats(job->mesh, job->cut, &job->stats);
@@ -757,14 +766,8 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   const Clock::time_point t1 = Clock::now();
   if (!m.opt.temporal) m.builder->reset();  // baseline: every frame cut from scratch
   enc::CutGraphStats cgs;
-  s = m.builder->build(job.mesh, &job.cut, &cgs);
-  if (!s.is_ok() && m.opt.temporal) {
-    // The temporal prior could not follow this frame: cut it from scratch (a new layout follows).
-    m.builder->reset();
-    cgs = enc::CutGraphStats();
-    s = m.builder->build(job.mesh, &job.cut, &cgs);
-  }
-  s = with_context(s, job.frame, source_name, "cut graph");
+  s = with_context(cut_frame(m.builder.get(), m.opt.temporal, job.mesh, &job.cut, &cgs), job.frame,
+                   source_name, "cut graph");
   if (!s.is_ok()) {
     m.set_error(s);
     return s;
