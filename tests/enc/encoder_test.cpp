@@ -411,6 +411,22 @@ using enc::testdata::data_dir;
 using enc::testdata::read_frames;
 
 // Encodes `in` with `o`, collecting every frame's statistics; the file's bytes.
+// The fresh-cut tests on real frames: one 128 tier at qp 30, quick x264.
+EncoderOptions fresh_cut_test_options() {
+  EncoderOptions o;
+  o.tiers = {128};
+  o.qp = 30;
+  o.preset = "ultrafast";
+  return o;
+}
+
+// Tier 0 of `bytes` decodes to `frames` frames, each watertight.
+void expect_decodes_watertight(const std::vector<uint8_t>& bytes, int frames) {
+  const Decoded d = decode(bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);
+}
+
 std::vector<uint8_t> encode_collecting(EncoderOptions o, const std::vector<TriMesh>& in,
                                        std::vector<FrameStats>* stats) {
   o.progress = [stats](const FrameStats& s) { stats->push_back(s); };
@@ -463,10 +479,7 @@ TEST(Encoder, FoldedChartIsCutAfresh) {
   std::vector<TriMesh> in;
   ASSERT_TRUE(read_frames(dir, 140, frames, &in));
   auto run = [&](int fresh_cut_flips, std::vector<FrameStats>* stats) {
-    EncoderOptions o;
-    o.tiers = {128};
-    o.qp = 30;
-    o.preset = "ultrafast";
+    EncoderOptions o = fresh_cut_test_options();
     o.fresh_cut_flips = fresh_cut_flips;
     o.fresh_cut_stretch = 0;  // the fold is also a squeeze: test one rule
     return encode_collecting(o, in, stats);
@@ -485,9 +498,7 @@ TEST(Encoder, FoldedChartIsCutAfresh) {
   EXPECT_GE(folded, 1) << "the kept cut no longer folds these frames: pick others";
   EXPECT_EQ(refolded, 0);
   EXPECT_GE(folds, 1);
-  const Decoded d = decode(bytes, 0);
-  ASSERT_EQ(d.meshes.size(), size_t(frames));
-  for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);
+  expect_decodes_watertight(bytes, frames);
 }
 
 // Real data: samba-mixed frames 0-59 (remeshed to 1000/500/250/125 vertices in turn). Under the
@@ -500,10 +511,7 @@ TEST(Encoder, SqueezedChartIsCutAfresh) {
   std::vector<TriMesh> in;
   ASSERT_TRUE(read_frames(dir, 0, frames, &in));
   auto run = [&](double fresh_cut_stretch, std::vector<FrameStats>* stats) {
-    EncoderOptions o;
-    o.tiers = {128};
-    o.qp = 30;
-    o.preset = "ultrafast";
+    EncoderOptions o = fresh_cut_test_options();
     o.fresh_cut_stretch = fresh_cut_stretch;
     return encode_collecting(o, in, stats);
   };
@@ -528,9 +536,7 @@ TEST(Encoder, SqueezedChartIsCutAfresh) {
   EXPECT_GE(squeezed, 3) << "the kept cut no longer squeezes these frames: pick others";
   EXPECT_EQ(still, 0);
   EXPECT_GE(squeezes, 3);
-  const Decoded d = decode(bytes, 0);
-  ASSERT_EQ(d.meshes.size(), size_t(frames));
-  for (int t = 0; t < frames; ++t) expect_watertight(d.meshes[size_t(t)], t);
+  expect_decodes_watertight(bytes, frames);
 }
 
 // Real data: samba-mixed frames 0-59 again. A fresh cut that is kept is followed by the next
@@ -544,10 +550,7 @@ TEST(Encoder, FreshCutIsFollowed) {
   std::vector<TriMesh> in;
   ASSERT_TRUE(read_frames(dir, 0, frames, &in));
   auto run = [&](int threads, std::vector<FrameStats>* stats) {
-    EncoderOptions o;
-    o.tiers = {128};
-    o.qp = 30;
-    o.preset = "ultrafast";
+    EncoderOptions o = fresh_cut_test_options();
     o.gop = 1000;
     o.threads = threads;
     return encode_collecting(o, in, stats);
