@@ -93,25 +93,30 @@ Status geodesic_integral(const TriMesh& mesh, const MeshTopology& topo,
     r.base_area.push_back(a);
   }
 
-  const int nthreads = std::clamp(options.threads, 1, 8);
-  std::vector<std::vector<double>> partial(nthreads, std::vector<double>(nv, 0.0));
+  // The bases are summed in kParts fixed interleaved parts, then the parts in order, whatever the
+  // thread count: a split by thread changed the rounding of mu with the thread count, and on
+  // symmetric shapes (ties in mu) the centre with it.
+  constexpr int kParts = 8;
+  const int nthreads = std::clamp(options.threads, 1, kParts);
+  std::vector<std::vector<double>> partial(kParts, std::vector<double>(nv, 0.0));
   auto work = [&](int tid) {
     DijkstraResult dr;
     DijkstraQuery q;
     q.sources.resize(1);
-    for (size_t i = tid; i < r.bases.size(); i += nthreads) {
-      q.sources[0] = r.bases[i];
-      dijkstra(topo, edge_len, q, &dr);
-      const double w = r.base_area[i];
-      auto& acc = partial[tid];
-      for (int v = 0; v < nv; ++v) {
-        if (std::isfinite(dr.dist[v])) acc[v] += w * dr.dist[v];
+    for (int part = tid; part < kParts; part += nthreads) {
+      auto& acc = partial[part];
+      for (size_t i = part; i < r.bases.size(); i += kParts) {
+        q.sources[0] = r.bases[i];
+        dijkstra(topo, edge_len, q, &dr);
+        const double w = r.base_area[i];
+        for (int v = 0; v < nv; ++v) {
+          if (std::isfinite(dr.dist[v])) acc[v] += w * dr.dist[v];
+        }
       }
     }
   };
   if (nthreads == 1 || r.bases.size() < 2) {
     work(0);
-    for (int t = 1; t < nthreads; ++t) partial[t].assign(nv, 0.0);
   } else {
     std::vector<std::thread> pool;
     for (int t = 1; t < nthreads; ++t) pool.emplace_back(work, t);
@@ -119,8 +124,8 @@ Status geodesic_integral(const TriMesh& mesh, const MeshTopology& topo,
     for (auto& th : pool) th.join();
   }
   r.mu.assign(nv, 0.0);
-  for (int t = 0; t < nthreads; ++t) {
-    for (int v = 0; v < nv; ++v) r.mu[v] += partial[t][v];
+  for (int part = 0; part < kParts; ++part) {
+    for (int v = 0; v < nv; ++v) r.mu[v] += partial[part][v];
   }
   double lo = kInfDist, hi = 0;
   for (int v = 0; v < nv; ++v) {
