@@ -73,6 +73,8 @@ int cmd_encode(int argc, char** argv) {
       std::atoi(arg(argc, argv, "--fresh-cut-flips", std::to_string(o.fresh_cut_flips).c_str()));
   o.stretch_iterations = std::atoi(
       arg(argc, argv, "--stretch-iterations", std::to_string(o.stretch_iterations).c_str()));
+  o.refine_vertices =
+      std::atoi(arg(argc, argv, "--refine", std::to_string(o.refine_vertices).c_str()));
   o.frame_count_hint = static_cast<uint32_t>(files.size());
   std::mutex mu;
   std::vector<giv::FrameStats> stats;

@@ -40,6 +40,8 @@ const char kHelp[] =
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
     "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 3;\n"
     "                         0 is faster but squeezes long limbs into a few samples)\n"
+    "  --refine-vertices N    frames with fewer vertices are refined to N by splitting their\n"
+    "                         longest edges (same surface), 0..1048576 (default 8000; 0 = off)\n"
     "  --preset NAME          x264 preset, ultrafast..veryslow (default veryslow)\n"
     "  --mb-offsets S         --qp mode: finer quantizer where 3D samples lie far apart (limb\n"
     "                         tips), S = 0..20 qp per doubling of the step (default 5; 0 = off)\n"
@@ -64,6 +66,7 @@ int cmd_encode(int argc, char** argv) {
              {"--fps", "N"},
              {"--threads", "N"},
              {"--stretch-iterations", "N"},
+             {"--refine-vertices", "N"},
              {"--preset", "NAME"},
              {"--mb-offsets", "S"}},
             kHelp, argc, argv);
@@ -105,6 +108,7 @@ int cmd_encode(int argc, char** argv) {
   o.fps_den = 1;
   o.threads = int(args.integer("--threads", 1, 2, o.threads));
   o.stretch_iterations = int(args.integer("--stretch-iterations", 0, 64, o.stretch_iterations));
+  o.refine_vertices = int(args.integer("--refine-vertices", 0, 1 << 20, o.refine_vertices));
   o.preset = args.str("--preset", o.preset);
   o.mb_qp_offset_strength = args.number("--mb-offsets", 0, 20, o.mb_qp_offset_strength);
   static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",

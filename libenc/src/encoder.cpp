@@ -18,6 +18,7 @@
 #include "chart.hpp"
 #include "cut_graph_builder.hpp"
 #include "h264_encoder.hpp"
+#include "mesh_refine.hpp"
 #include "mesh_validate.hpp"
 
 namespace giv {
@@ -695,6 +696,9 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   if (o.stretch_iterations < 0 || o.stretch_iterations > 64) {
     return bad("stretch_iterations in [0, 64]");
   }
+  if (o.refine_vertices < 0 || o.refine_vertices > (1 << 20)) {
+    return bad("refine_vertices in [0, 1048576]");
+  }
   if (o.fps_num == 0 || o.fps_den == 0) return bad("fps must be positive");
   if (!o.lossless) {
     if (o.rate == EncoderOptions::Rate::kQp && (o.qp < 0 || o.qp > 51)) return bad("qp in [0, 51]");
@@ -760,6 +764,9 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   }
   for (const auto& w : report.warnings)
     job.stats.warnings += (job.stats.warnings.empty() ? "" : "; ") + w;
+  job.stats.vertices = int(job.mesh.V.size());
+  job.stats.faces = int(job.mesh.F.size());
+  enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices);
 
   if (m.opt.temporal) m.follow_fresh_cut();
   job.cut_gen = m.builder_gen;
@@ -778,8 +785,6 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
     st.layout_change = m.opt.temporal ? "structure:" + cgs.change : "baseline";
   st.frame = job.frame;
   st.source_name = source_name;
-  st.vertices = int(job.mesh.V.size());
-  st.faces = int(job.mesh.F.size());
   set_cut_stats(job.mesh, job.cut, &st);
   st.seconds_features = cgs.seconds_mu + cgs.seconds_features + cgs.seconds_match;
   st.seconds_cut_graph = std::max(0.0, t_cut - st.seconds_features);

@@ -417,6 +417,7 @@ EncoderOptions fresh_cut_test_options() {
   o.tiers = {128};
   o.qp = 30;
   o.preset = "ultrafast";
+  o.refine_vertices = 0;  // refined, these frames no longer squeeze or fold
   return o;
 }
 
@@ -605,6 +606,47 @@ TEST(Encoder, PerformerLimbsCoveredAtLossless) {
       reweighted, plain);
   EXPECT_LT(reweighted, 0.015);
   EXPECT_LT(reweighted, 0.5 * plain);
+}
+
+// Real data: the elephant (2,775 vertices, genus 3). Cut as it is, the handle loops and paths
+// leave strips the map squeezes (lossless Hausdorff 8% of the diagonal); refined to
+// refine_vertices first, the cut and the map have room (0.7%). Same surface either way.
+TEST(Encoder, CoarseFrameIsRefined) {
+  const std::string path = data_dir() + "/static/elephant.ply";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  TriMesh in;
+  ASSERT_TRUE(enc::read_mesh(path, &in).is_ok());
+  ASSERT_LT(int(in.V.size()), EncoderOptions().refine_vertices) << "pick a coarser mesh";
+  auto coverage = [&](int refine_vertices) {
+    EncoderOptions o;
+    o.tiers = {128};
+    o.lossless = true;
+    o.preset = "ultrafast";
+    o.refine_vertices = refine_vertices;
+    std::vector<FrameStats> stats;
+    const std::vector<uint8_t> bytes = encode_collecting(o, {in}, &stats);
+    const Decoded d = decode(bytes, 0);
+    EXPECT_EQ(d.meshes.size(), 1u);
+    if (d.meshes.size() != 1 || stats.size() != 1) return 1.0;
+    EXPECT_EQ(stats[0].vertices, int(in.V.size()));  // of the input, not of the refined mesh
+    enc::MeshTopology topo;
+    EXPECT_TRUE(enc::build_topology(d.meshes[0], &topo).is_ok());
+    EXPECT_TRUE(topo.is_closed() && topo.is_manifold());
+    EXPECT_EQ(topo.genus(), 3);
+    // Both ways: input vertices to the decoded surface, and decoded triangles (their centroids:
+    // the squeezed strips are long triangles) to the input.
+    TriMesh centroids;
+    for (const auto& f : d.meshes[0].F)
+      centroids.V.push_back((d.meshes[0].V[f[0]] + d.meshes[0].V[f[1]] + d.meshes[0].V[f[2]]) / 3);
+    return std::max(distance_to_input(in, d.meshes[0]).first,
+                    distance_to_input(centroids, in).first);
+  };
+  const double plain = coverage(0);
+  const double refined = coverage(EncoderOptions().refine_vertices);
+  std::printf("[   info   ] elephant, N=128 lossless: largest distance %.4f (unrefined %.4f)\n",
+              refined, plain);
+  EXPECT_GT(plain, 0.03) << "the unrefined elephant is no longer squeezed: pick another mesh";
+  EXPECT_LT(refined, 0.015);
 }
 
 #endif  // GIV_HAVE_AVCODEC_ADAPTER

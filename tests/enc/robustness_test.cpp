@@ -317,7 +317,7 @@ std::vector<TriMesh> decode_all(const std::vector<uint8_t>& bytes) {
 
 // One sequence whose genus, feature count and defects change from frame to frame: every change
 // starts a new layout, and every decoded frame is watertight with the input's genus, lossless and
-// lossy.
+// lossy, as given and refined (a refined tetrahedron has four extremities, not one).
 TEST(Robustness, GenusAndFeatureChangesDecodeWatertight) {
   TriMesh tetra;
   tetra.V = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -332,40 +332,43 @@ TEST(Robustness, GenusAndFeatureChangesDecodeWatertight) {
       {testmesh::icosphere(0), 0},
       {tetra, 0},
       {sphere, 0}};
-  for (const bool lossless : {true, false}) {
-    EncoderOptions o;
-    o.tiers = {33};
-    o.gop = 30;
-    o.lossless = lossless;
-    o.qp = 40;
-    o.preset = "fast";
-    o.stretch_iterations = 2;
-    std::vector<FrameStats> stats;
-    o.progress = [&](const FrameStats& st) { stats.push_back(st); };
-    std::vector<uint8_t> bytes;
-    auto e = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
-    ASSERT_TRUE(e.is_ok()) << e.status().message();
-    for (size_t t = 0; t < frames.size(); ++t) {
-      const Status s = e.value()->add_frame(frames[t].first, "frame" + std::to_string(t));
-      ASSERT_TRUE(s.is_ok()) << s.message();
-    }
-    ASSERT_TRUE(e.value()->finish().is_ok());
-    ASSERT_EQ(stats.size(), frames.size());
-    // Genus or feature count change at frames 2 and 4; frames 4-6 all have the centre and one
-    // extremity (one path), so they share a layout.
-    for (size_t t = 0; t < frames.size(); ++t) {
-      EXPECT_EQ(stats[t].new_layout, t == 0 || t == 2 || t == 4) << "frame " << t;
-    }
-    const std::vector<TriMesh> dec = decode_all(bytes);
-    ASSERT_EQ(dec.size(), frames.size());
-    for (size_t t = 0; t < frames.size(); ++t) {
-      MeshTopology topo;
-      ASSERT_TRUE(build_topology(dec[t], &topo).is_ok());
-      EXPECT_TRUE(topo.boundary_edges.empty()) << "frame " << t << " lossless " << lossless;
-      EXPECT_TRUE(topo.is_manifold()) << "frame " << t << " lossless " << lossless;
-      EXPECT_EQ(topo.components.size(), 1u) << "frame " << t;
-      EXPECT_EQ(topo.euler(), 2 - 2 * frames[t].second)
-          << "frame " << t << " lossless " << lossless;
+  for (const int refine : {0, EncoderOptions().refine_vertices}) {
+    for (const bool lossless : {true, false}) {
+      EncoderOptions o;
+      o.refine_vertices = refine;
+      o.tiers = {33};
+      o.gop = 30;
+      o.lossless = lossless;
+      o.qp = 40;
+      o.preset = "fast";
+      o.stretch_iterations = 2;
+      std::vector<FrameStats> stats;
+      o.progress = [&](const FrameStats& st) { stats.push_back(st); };
+      std::vector<uint8_t> bytes;
+      auto e = Encoder::create(o, writer::vector_sink(&bytes), writer::vector_patch(&bytes));
+      ASSERT_TRUE(e.is_ok()) << e.status().message();
+      for (size_t t = 0; t < frames.size(); ++t) {
+        const Status s = e.value()->add_frame(frames[t].first, "frame" + std::to_string(t));
+        ASSERT_TRUE(s.is_ok()) << s.message();
+      }
+      ASSERT_TRUE(e.value()->finish().is_ok());
+      ASSERT_EQ(stats.size(), frames.size());
+      // Genus or feature count change at frames 2 and 4; frames 4-6 all have the centre and one
+      // extremity (one path), so they share a layout.
+      for (size_t t = 0; t < frames.size() && refine == 0; ++t) {
+        EXPECT_EQ(stats[t].new_layout, t == 0 || t == 2 || t == 4) << "frame " << t;
+      }
+      const std::vector<TriMesh> dec = decode_all(bytes);
+      ASSERT_EQ(dec.size(), frames.size());
+      for (size_t t = 0; t < frames.size(); ++t) {
+        MeshTopology topo;
+        ASSERT_TRUE(build_topology(dec[t], &topo).is_ok());
+        EXPECT_TRUE(topo.boundary_edges.empty()) << "frame " << t << " lossless " << lossless;
+        EXPECT_TRUE(topo.is_manifold()) << "frame " << t << " lossless " << lossless;
+        EXPECT_EQ(topo.components.size(), 1u) << "frame " << t;
+        EXPECT_EQ(topo.euler(), 2 - 2 * frames[t].second)
+            << "frame " << t << " lossless " << lossless;
+      }
     }
   }
 }

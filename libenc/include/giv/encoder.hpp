@@ -96,6 +96,15 @@ struct EncoderOptions {
   // 0.040 / 251; 1.5: 317,586 / 0.0152, 0.024 / 510 (samba-fixed1000: 0: 207,670 / 0.0157 /
   // 55.8; 2: 201,507 / 0.0152 / 61.5; 1.5: 202,746 / 0.0153 / 59.6; Samba has no such frame).
   double fresh_cut_stretch = 2.0;
+  // Frames with fewer vertices are first refined to this many by splitting their longest edges
+  // at the midpoint: the same surface, but room for the cut paths (on a coarse mesh they zigzag
+  // along its few edges, and their route flips between frames) and for the map inside each input
+  // triangle. 0 = never. 128 tier, qp 32 (bytes / mean Hausdorff / temporal MSE / layouts):
+  // samba-mixed 0: 311,288 / 0.0166 / 252 / 36; 4000: 178,627 / 0.0157 / 31 / 8; 8000: 158,088 /
+  // 0.0151 / 27 / 7. samba-fixed1000 0: 201,507 / 0.0152 / 62 / 11; 8000: 127,533 / 0.0156 / 19 /
+  // 6. Static genus 3 elephant (2,775 vertices), lossless: Hausdorff 0.082 -> 0.007. Samba (10k
+  // vertices) is not refined; a 1,000-vertex frame is charted about 3x slower.
+  int refine_vertices = 8000;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
