@@ -116,6 +116,8 @@ struct Job {
   int frame = 0;
   std::string name;
   enc::TriMesh mesh;
+  enc::TriMesh unrefined;  // the frame as given, when `mesh` is refined (refine_vertices)
+  bool refined = false;
   enc::CutGraph cut;
   int cut_gen = 0;  // generation of the builder that cut it (Impl::cut_gen)
   FrameStats stats;
@@ -475,6 +477,32 @@ struct Encoder::Impl {
         ++cut_gen;
       }
     }
+    // A refined frame whose map still folds is cut and charted as given, kept if it folds less
+    // and followed like a fresh cut. An uncut limb (no extremity at its tip) is squeezed
+    // exponentially by the plain map; refined, its rings squeeze past what the solver resolves
+    // (the largest piece of tvmc-dancer: stretch 1e24 as given, 172 flipped triangles refined).
+    if (cs.is_ok() && job.refined && opt.fresh_cut_flips > 0 &&
+        chart.stats.flipped >= opt.fresh_cut_flips) {
+      enc::CutGraph cut;
+      enc::CutGraphStats cgs;
+      enc::ChartResult alt;
+      fresh_builder->reset();
+      if (fresh_builder->build(job.unrefined, &cut, &cgs).is_ok() &&
+          enc::chart_frame(job.unrefined, cut, chart_options, nullptr, &alt).is_ok() &&
+          alt.stats.flipped < chart.stats.flipped) {
+        chart = std::move(alt);
+        job.mesh = std::move(job.unrefined);
+        job.refined = false;
+        job.cut = std::move(cut);
+        set_cut_stats(job.mesh, job.cut, &job.stats);
+        job.stats.layout_change = "unrefined";
+        if (opt.temporal) {
+          std::swap(track_builder, fresh_builder);
+          std::lock_guard<std::mutex> g(mu);
+          ++cut_gen;
+        }
+      }
+    }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
       job.stats.layout_change = "walk";
@@ -766,7 +794,10 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
     job.stats.warnings += (job.stats.warnings.empty() ? "" : "; ") + w;
   job.stats.vertices = int(job.mesh.V.size());
   job.stats.faces = int(job.mesh.F.size());
-  enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices);
+  if (int(job.mesh.V.size()) < m.opt.refine_vertices) {
+    job.unrefined = job.mesh;
+    job.refined = enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices) > 0;
+  }
 
   if (m.opt.temporal) m.follow_fresh_cut();
   job.cut_gen = m.builder_gen;

@@ -649,6 +649,31 @@ TEST(Encoder, CoarseFrameIsRefined) {
   EXPECT_LT(refined, 0.015);
 }
 
+// Real data: tvmc-dancer frames 4-5, largest piece (an open fragment of ~2.9k vertices). Refined,
+// frame 5's map folds (an uncut limb squeezed past what the solver resolves); the frame is then
+// cut and charted as given ("unrefined"), which folds less.
+TEST(Encoder, FoldingRefinedFrameFallsBackToTheInput) {
+  const std::string dir = data_dir() + "/tvmc-dancer";
+  if (!std::filesystem::exists(dir + "/frame_0005.ply")) GTEST_SKIP() << "no data in " << dir;
+  std::vector<TriMesh> in;
+  ASSERT_TRUE(read_frames(dir, 4, 2, &in));
+  EncoderOptions o = fresh_cut_test_options();
+  o.refine_vertices = EncoderOptions().refine_vertices;
+  o.largest_component = true;
+  std::vector<FrameStats> folded, fixed;
+  o.fresh_cut_flips = 0;  // no fold rule: the refined chart as it is
+  encode_collecting(o, in, &folded);
+  o.fresh_cut_flips = EncoderOptions().fresh_cut_flips;
+  const std::vector<uint8_t> bytes = encode_collecting(o, in, &fixed);
+  ASSERT_EQ(folded.size(), 2u);
+  ASSERT_EQ(fixed.size(), 2u);
+  ASSERT_GE(folded[1].flipped, o.fresh_cut_flips)
+      << "the refined frame no longer folds: pick another";
+  EXPECT_EQ(fixed[1].layout_change, "unrefined");
+  EXPECT_LT(fixed[1].flipped, folded[1].flipped);
+  EXPECT_EQ(decode(bytes, 0).meshes.size(), 2u);
+}
+
 #endif  // GIV_HAVE_AVCODEC_ADAPTER
 
 }  // namespace

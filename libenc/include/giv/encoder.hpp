@@ -103,7 +103,9 @@ struct EncoderOptions {
   // samba-mixed 0: 311,288 / 0.0166 / 252 / 36; 4000: 178,627 / 0.0157 / 31 / 8; 8000: 158,088 /
   // 0.0151 / 27 / 7. samba-fixed1000 0: 201,507 / 0.0152 / 62 / 11; 8000: 127,533 / 0.0156 / 19 /
   // 6. Static genus 3 elephant (2,775 vertices), lossless: Hausdorff 0.082 -> 0.007. Samba (10k
-  // vertices) is not refined; a 1,000-vertex frame is charted about 3x slower.
+  // vertices) is not refined; a 1,000-vertex frame is charted about 3x slower. A refined frame
+  // whose map folds (fresh_cut_flips) is cut and charted as given if that folds less (tvmc-dancer,
+  // largest piece: 97.5 KB / Hausdorff 0.087 refined, 77.3 / 0.041 as given, 73.6 / 0.034 so).
   int refine_vertices = 8000;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
