@@ -23,6 +23,7 @@ expect 2 "--tiers.*'2'" -- "$GIV" encode -o x.giv --tiers 2 src
 expect 2 "exclude" -- "$GIV" encode -o x.giv --qp 20 --crf 20 src
 expect 2 "exclude" -- "$GIV" encode -o x.giv --lossless --qp 20 src
 expect 2 "--gop.*'0'" -- "$GIV" encode -o x.giv --gop 0 src
+expect 2 "--refine-vertices.*'-1'" -- "$GIV" encode -o x.giv --refine-vertices -1 src
 expect 2 "needs a value" -- "$GIV" encode src -o
 expect 2 "--genus.*'5'" -- "$GIV" synth -o s2 --genus 5
 expect 2 "--frames.*'0'" -- "$GIV" synth -o s2 --frames 0
