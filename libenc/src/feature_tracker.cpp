@@ -102,7 +102,8 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
   const double tau_birth = use_prev ? tau * std::max(opt_.birth_ratio, 1.0) : tau;
   std::vector<Candidate> cand;
   const int max_cand = std::max(2 * opt_.max_extremities, 4);
-  for (const auto& p : maxima_persistence(topo, mu.mu_n)) {
+  const std::vector<PersistencePair> maxima = maxima_persistence(topo, mu.mu_n);
+  for (const auto& p : maxima) {
     if (p.persistence < tau_low || static_cast<int>(cand.size()) >= max_cand) break;
     const int v = interior_vertex(topo, on_boundary, mu.mu_n, p.extremum, 1.0);
     if (v < 0) continue;
@@ -110,6 +111,30 @@ Status FeatureTracker::track(const TriMesh& mesh, const MeshTopology& topo,
     for (const auto& c : cand) dup |= c.vertex == v;
     if (dup) continue;
     cand.push_back({v, p.persistence, p.persistence >= tau_birth, static_cast<int>(cand.size())});
+  }
+  // A track whose maximum is no longer a candidate because it merged into the global maximum of a
+  // near-symmetric shape (the two differ by less than tau_birth above their saddle) continues at
+  // its own maximum, and the global one is then the same feature, not a new one.
+  const double track_r = opt_.track_radius;
+  if (use_prev && track_r > 0 && !cand.empty() && std::isinf(cand[0].persistence)) {
+    for (const Feature& pe : prev_.extremities) {
+      bool covered = false;
+      for (const auto& c : cand)
+        covered |= (mesh.V[c.vertex] - pe.position).norm() < track_r * diag;
+      if (covered) continue;
+      const PersistencePair* best = nullptr;
+      for (const auto& p : maxima) {
+        if (p.saddle < 0 || (mesh.V[p.extremum] - pe.position).norm() >= track_r * diag) continue;
+        if (!best || p.value > best->value) best = &p;
+      }
+      if (!best || mu.mu_n[cand[0].vertex] - mu.mu_n[best->saddle] >= tau_birth) continue;
+      const int v = interior_vertex(topo, on_boundary, mu.mu_n, best->extremum, 1.0);
+      bool dup = v < 0;
+      for (const auto& c : cand) dup |= c.vertex == v;
+      if (dup) continue;
+      cand[0].strong = false;
+      cand.push_back({v, best->persistence, false, static_cast<int>(cand.size())});
+    }
   }
   std::vector<int> srcs;
   for (const auto& c : cand) srcs.push_back(c.vertex);

@@ -49,6 +49,13 @@ struct FeatureOptions {
   // sequences have no births after frame 0).
   double birth_ratio = 1.5;
   int max_extremities = 16;
+  // A previous extremity with no candidate within this fraction of the bounding-box diagonal
+  // continues at the highest local maximum there when that maximum merged into the global one
+  // less than persistence * birth_ratio below it (a near-symmetric shape: the corners of
+  // tvmc-collision's largest piece, refined, took turns as the global maximum and the cut jumped
+  // between them: 96.1 -> 79.9 KB at 128 tier qp 32; the other data sets are byte-identical at
+  // 0.2, while 0.1 and 0.05 moved pcow's bytes by -2.5% and +8%). 0 = off.
+  double track_radius = 0.2;
   // Geodesic non-maximum suppression radius (fraction of sqrt(area)); 0 disables it.
   double nms_radius = 0.05;
   // Matching cost: |d mu_n| + w_geo * |d g(e, c)| + w_pos * |dx| / bbox diagonal.

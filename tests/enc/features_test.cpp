@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <random>
 
@@ -11,8 +12,11 @@
 #include "geodesic.hpp"
 #include "geodesic_integral.hpp"
 #include "hungarian.hpp"
+#include "mesh_refine.hpp"
 #include "mesh_topology.hpp"
+#include "mesh_validate.hpp"
 #include "persistence.hpp"
+#include "test_data.hpp"
 
 namespace giv::enc {
 namespace {
@@ -321,5 +325,45 @@ TEST(FeatureTracker, WeakNewExtremityIsNotBorn) {
   EXPECT_EQ(held, 4u) << "head persistence " << pers << " < tau * birth_ratio: not born";
 }
 
+// Real data: tvmc-collision frames 0-11, largest piece, refined as the encoder does. Its corners
+// are near-symmetric maxima of mu that take turns as the global one; without track_radius the
+// extremity jumps between them (and the cut with it) in most frames, with it the track stays.
+TEST(FeatureTracker, TrackStaysOnASymmetricShape) {
+  const std::string dir = testdata::data_dir() + "/tvmc-collision";
+  if (!std::filesystem::exists(dir + "/frame_0011.ply")) GTEST_SKIP() << "no data in " << dir;
+  std::vector<TriMesh> raw;
+  ASSERT_TRUE(testdata::read_frames(dir, 0, 12, &raw));
+  std::vector<Prepared> frames;
+  for (const TriMesh& m : raw) {
+    ValidationOptions vo;
+    vo.keep_largest_component = true;
+    TriMesh piece;
+    ASSERT_TRUE(validate_mesh(m, "collision", vo, &piece).is_ok());
+    refine_longest_edges(&piece, 8000);
+    frames.push_back(prepare(std::move(piece), 16));  // the cut graph builder's mu_max_bases
+  }
+  // Frames where extremity 1 moved by more than a quarter of the diagonal.
+  auto jumps = [&](double track_radius) {
+    FeatureOptions o;
+    o.track_radius = track_radius;
+    FeatureTracker tracker(o);
+    int n = 0;
+    Eigen::Vector3d last;
+    bool have = false;
+    for (const Prepared& p : frames) {
+      FeatureFrame f;
+      EXPECT_TRUE(tracker.track(p.mesh, p.topo, p.len, p.mu, nullptr, &f).is_ok());
+      for (const Feature& e : f.extremities) {
+        if (e.id != 1) continue;
+        n += have && (e.position - last).norm() > 0.25 * bbox_diagonal(p.mesh);
+        last = e.position, have = true;
+      }
+    }
+    return n;
+  };
+  const int off = jumps(0), on = jumps(FeatureOptions().track_radius);
+  ASSERT_GE(off, 5) << "the extremity no longer jumps here: pick other frames";
+  EXPECT_EQ(on, 0) << off << " jumps without track_radius";
+}
 }  // namespace
 }  // namespace giv::enc
