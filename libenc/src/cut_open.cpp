@@ -318,7 +318,8 @@ int CutMeshEditor::edge_face_count(int a, int b) const {
   return count(face_.begin() + begin_[a], face_.begin() + begin_[a + 1]);
 }
 
-int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos) {
+int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos,
+                              std::vector<int>* opposite) {
   std::vector<int> faces;
   for (int f : faces_of(a)) {
     const auto& t = m_->F[f];
@@ -338,6 +339,7 @@ int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos) {
     } else {
       x = b, y = a, o = t[(i + 1) % 3];
     }
+    if (opposite) opposite->push_back(o);
     const int g = int(m_->F.size());
     t = {x, mid, o};
     m_->F.push_back({mid, y, o});

@@ -54,8 +54,9 @@ class CutMeshEditor {
  public:
   explicit CutMeshEditor(CutMesh* mesh);
   // Inserts a vertex at `pos` on edge (a, b) and splits each face containing the edge in two.
-  // Returns the new vertex id, or -1 if (a, b) is not an edge.
-  int split_edge(int a, int b, const Eigen::Vector3d& pos);
+  // Returns the new vertex id, or -1 if (a, b) is not an edge. `opposite` (optional) receives the
+  // third vertex of each split face.
+  int split_edge(int a, int b, const Eigen::Vector3d& pos, std::vector<int>* opposite = nullptr);
   // Number of faces containing edge (a, b).
   int edge_face_count(int a, int b) const;
 
