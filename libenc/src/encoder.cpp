@@ -14,6 +14,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "chart.hpp"
 #include "cut_graph_builder.hpp"
@@ -116,8 +117,9 @@ struct Job {
   int frame = 0;
   std::string name;
   enc::TriMesh mesh;
-  enc::TriMesh unrefined;  // the frame as given, when `mesh` is refined (refine_vertices)
-  bool refined = false;
+  enc::TriMesh
+      unrefined;  // the frame as given when `mesh` is refined (refine_vertices), else empty
+  bool refined() const { return !unrefined.V.empty(); }
   enc::CutGraph cut;
   int cut_gen = 0;  // generation of the builder that cut it (Impl::cut_gen)
   FrameStats stats;
@@ -459,49 +461,23 @@ struct Encoder::Impl {
     const bool squeezed = opt.fresh_cut_stretch > 0 && usual > 0 &&
                           chart.stats.stretch_l2 > opt.fresh_cut_stretch * usual;
     if (cs.is_ok() && opt.temporal && (folded || squeezed)) {
-      enc::CutGraph cut;
-      enc::CutGraphStats cgs;
-      enc::ChartResult alt;
-      fresh_builder->reset();
-      if (fresh_builder->build(job.mesh, &cut, &cgs).is_ok() &&
-          enc::chart_frame(job.mesh, cut, chart_options, nullptr, &alt).is_ok() &&
-          (alt.stats.flipped < chart.stats.flipped ||
-           (alt.stats.flipped == chart.stats.flipped &&
-            alt.stats.stretch_l2 * kRecutGain < chart.stats.stretch_l2))) {
-        chart = std::move(alt);
-        job.cut = std::move(cut);
-        set_cut_stats(job.mesh, job.cut, &job.stats);
-        job.stats.layout_change = folded ? "fold" : "squeeze";
-        std::swap(track_builder, fresh_builder);
-        std::lock_guard<std::mutex> g(mu);
-        ++cut_gen;
-      }
+      take_fresh_cut(
+          &job, false, folded ? "fold" : "squeeze", &chart,
+          [](const enc::ChartStats& alt, const enc::ChartStats& now) {
+            return alt.flipped < now.flipped ||
+                   (alt.flipped == now.flipped && alt.stretch_l2 * kRecutGain < now.stretch_l2);
+          });
     }
     // A refined frame whose map still folds is cut and charted as given, kept if it folds less
     // and followed like a fresh cut. An uncut limb (no extremity at its tip) is squeezed
     // exponentially by the plain map; refined, its rings squeeze past what the solver resolves
     // (the largest piece of tvmc-dancer: stretch 1e24 as given, 172 flipped triangles refined).
-    if (cs.is_ok() && job.refined && opt.fresh_cut_flips > 0 &&
+    if (cs.is_ok() && job.refined() && opt.fresh_cut_flips > 0 &&
         chart.stats.flipped >= opt.fresh_cut_flips) {
-      enc::CutGraph cut;
-      enc::CutGraphStats cgs;
-      enc::ChartResult alt;
-      fresh_builder->reset();
-      if (fresh_builder->build(job.unrefined, &cut, &cgs).is_ok() &&
-          enc::chart_frame(job.unrefined, cut, chart_options, nullptr, &alt).is_ok() &&
-          alt.stats.flipped < chart.stats.flipped) {
-        chart = std::move(alt);
-        job.mesh = std::move(job.unrefined);
-        job.refined = false;
-        job.cut = std::move(cut);
-        set_cut_stats(job.mesh, job.cut, &job.stats);
-        job.stats.layout_change = "unrefined";
-        if (opt.temporal) {
-          std::swap(track_builder, fresh_builder);
-          std::lock_guard<std::mutex> g(mu);
-          ++cut_gen;
-        }
-      }
+      take_fresh_cut(&job, true, "unrefined", &chart,
+                     [](const enc::ChartStats& alt, const enc::ChartStats& now) {
+                       return alt.flipped < now.flipped;
+                     });
     }
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
@@ -561,6 +537,34 @@ struct Encoder::Impl {
     job.stats.seconds_total += job.stats.seconds_chart;
     if (opt.progress) opt.progress(job.stats);
     return Status::ok();
+  }
+
+  // Cuts the frame (as given when `as_given`, else as refined) from scratch with fresh_builder and
+  // charts it. If better(new chart's stats, current chart's stats), the frame takes that mesh, cut
+  // and chart, and with temporal priors the next frames follow the new cut (track_builder).
+  template <class Better>
+  void take_fresh_cut(Job* job, bool as_given, const char* change, enc::ChartResult* chart,
+                      Better better) {
+    const enc::TriMesh& mesh = as_given ? job->unrefined : job->mesh;
+    enc::CutGraph cut;
+    enc::CutGraphStats cgs;
+    enc::ChartResult alt;
+    fresh_builder->reset();
+    if (!fresh_builder->build(mesh, &cut, &cgs).is_ok() ||
+        !enc::chart_frame(mesh, cut, chart_options, nullptr, &alt).is_ok() ||
+        !better(alt.stats, chart->stats)) {
+      return;
+    }
+    *chart = std::move(alt);
+    if (as_given) job->mesh = std::exchange(job->unrefined, enc::TriMesh());
+    job->cut = std::move(cut);
+    set_cut_stats(job->mesh, job->cut, &job->stats);
+    job->stats.layout_change = change;
+    if (opt.temporal) {
+      std::swap(track_builder, fresh_builder);
+      std::lock_guard<std::mutex> g(mu);
+      ++cut_gen;
+    }
   }
 
   // Cuts a frame again with track_builder (the followed fresh cut), as add_frame does.
@@ -795,8 +799,9 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   job.stats.vertices = int(job.mesh.V.size());
   job.stats.faces = int(job.mesh.F.size());
   if (int(job.mesh.V.size()) < m.opt.refine_vertices) {
-    job.unrefined = job.mesh;
-    job.refined = enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices) > 0;
+    enc::TriMesh given = job.mesh;
+    if (enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices) > 0)
+      job.unrefined = std::move(given);
   }
 
   if (m.opt.temporal) m.follow_fresh_cut();
