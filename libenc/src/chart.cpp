@@ -1,6 +1,8 @@
 #include "chart.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <string>
 
 #include "boundary_layout.hpp"
@@ -31,6 +33,33 @@ bool allocation_fits(const BoundaryAllocation& a, uint64_t key,
     if (sum != 4ull * uint64_t(grid_sizes[t] - 1)) return false;
   }
   return true;
+}
+
+// ChartStats::resample_error of tier image `img` for cut-mesh positions `V` (`orig` as in
+// CutMesh) at parameter positions `uv`.
+double resample_error(const std::vector<Eigen::Vector3d>& V, const std::vector<int>& orig,
+                      const std::vector<Eigen::Vector2d>& uv, const GeometryImage& img) {
+  const int n = img.n;
+  auto at = [&](int x, int y) {
+    const size_t i = (size_t(y) * n + x) * 3;
+    return Eigen::Vector3d(img.xyz[i], img.xyz[i + 1], img.xyz[i + 2]);
+  };
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+  double worst = 0;
+  for (size_t v = 0; v < V.size(); ++v) {
+    lo = lo.cwiseMin(V[v]);
+    hi = hi.cwiseMax(V[v]);
+    if (orig[v] < 0) continue;
+    const double u = std::clamp(uv[v].x(), 0.0, double(n - 1));
+    const double w = std::clamp(uv[v].y(), 0.0, double(n - 1));
+    const int x = std::min(n - 2, int(u)), y = std::min(n - 2, int(w));
+    const double fx = u - x, fy = w - y;
+    const Eigen::Vector3d p = (1 - fy) * ((1 - fx) * at(x, y) + fx * at(x + 1, y)) +
+                              fy * ((1 - fx) * at(x, y + 1) + fx * at(x + 1, y + 1));
+    worst = std::max(worst, (p - V[v]).norm());
+  }
+  const double diag = (hi - lo).norm();
+  return diag > 0 ? worst / diag : 0;
 }
 
 }  // namespace
@@ -116,7 +145,60 @@ Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions&
     resample_tier(mesh, cut, cr.mesh, uv[t], layout.tiers[t], &r.images[t].xyz, &unfilled);
     r.stats.unfilled += unfilled;
   }
+  r.stats.resample_error = resample_error(cr.mesh.V, cr.mesh.orig, uv[0], r.images[0]);
   r.stats.seconds_resample = seconds_since(t2);
+  auto map = std::make_shared<FrameMap>();
+  map->cut = cut;
+  map->cut_mesh = std::move(cr.mesh);
+  map->cut_mesh.split_from.resize(map->cut_mesh.V.size(), {-1, -1});
+  map->cut_mesh.split_t.resize(map->cut_mesh.V.size(), 0.0);
+  map->uv = std::move(uv);
+  map->layout = r.layout;
+  map->allocation = r.allocation;
+  map->stretch_l2 = r.stats.stretch_l2;
+  map->mesh_vertices = mesh.V.size();
+  r.map = std::move(map);
+  *out = std::move(r);
+  return Status::ok();
+}
+
+Status chart_with_map(const std::shared_ptr<const FrameMap>& map, const TriMesh& mesh,
+                      ChartResult* out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FrameMap& m = *map;
+  const CutMesh& src = m.cut_mesh;
+  if (mesh.V.size() != m.mesh_vertices)
+    return Status(StatusCode::kInvalidArgument,
+                  "chart_with_map: vertex count differs from the map's");
+  CutMesh cm;
+  cm.F = src.F;
+  cm.V.resize(src.V.size());
+  for (size_t v = 0; v < src.V.size(); ++v) {
+    if (src.orig[v] >= 0) {
+      cm.V[v] = mesh.V[size_t(src.orig[v])];
+    } else {
+      const auto [a, b] = src.split_from[v];
+      if (a < 0 || b < 0 || size_t(a) >= v || size_t(b) >= v)
+        return Status(StatusCode::kInternal, "chart_with_map: inserted vertex without parents");
+      const double t = src.split_t[v];
+      cm.V[v] = (1 - t) * cm.V[size_t(a)] + t * cm.V[size_t(b)];
+    }
+  }
+  ChartResult r;
+  r.layout = m.layout;
+  r.allocation = m.allocation;
+  r.stats.allocation_reused = true;
+  r.stats.stretch_l2 = l2_stretch(cm, m.uv[0]);
+  r.images.resize(m.uv.size());
+  for (size_t t = 0; t < m.uv.size(); ++t) {
+    int unfilled = 0;
+    r.images[t].n = m.layout.tiers[t].grid_size;
+    resample_tier(mesh, m.cut, cm, m.uv[t], m.layout.tiers[t], &r.images[t].xyz, &unfilled);
+    r.stats.unfilled += unfilled;
+  }
+  r.stats.resample_error = resample_error(cm.V, src.orig, m.uv[0], r.images[0]);
+  r.stats.seconds_resample = seconds_since(t0);
+  r.map = map;
   *out = std::move(r);
   return Status::ok();
 }

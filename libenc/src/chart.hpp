@@ -5,10 +5,12 @@
 
 #include <cstddef>  // format.h uses size_t without including it
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include "cut_graph.hpp"
+#include "cut_open.hpp"
 #include "format.h"
 #include "mesh.hpp"
 #include "status.hpp"
@@ -41,6 +43,28 @@ struct ChartStats {
   bool allocation_reused = false;
   double seconds_cut = 0, seconds_param = 0, seconds_resample = 0;
   int unfilled = 0;  // grid samples filled from a neighbour (0 on a valid map), all tiers
+  // Largest distance between a vertex of the input and the tier-0 geometry image at the vertex's
+  // parameter position (bilinear between the four samples around it), relative to the bounding-box
+  // diagonal: how much of the surface the samples miss (a squeezed toe), before any coding. A
+  // diagnostic: on Samba's fresh charts it follows the lossless Hausdorff distance (correlation
+  // 0.93 over every 5th frame); on held maps it overstates it (a vertex is measured at its own
+  // parameter position, not at the nearest point of the resampled surface).
+  double resample_error = 0;
+};
+
+// A frame's map: its cut-open mesh and the parameter positions of every tier. Every cut-mesh
+// vertex is linear in the frame's vertices (CutMesh::split_from), so a later frame with the same
+// faces can be resampled through the map (chart_with_map): each grid sample then lands on the same
+// point of the surface in every frame, and the frame costs a resampling instead of a cut and a
+// solve.
+struct FrameMap {
+  CutGraph cut;  // paths in vertex ids of the mesh the map was made on
+  CutMesh cut_mesh;
+  std::vector<std::vector<Eigen::Vector2d>> uv;  // per tier, in grid units
+  fmt::Layout layout;
+  BoundaryAllocation allocation;
+  double stretch_l2 = 0;     // tier 0, on the frame the map was made for
+  size_t mesh_vertices = 0;  // vertex count of the mesh the map was made on
 };
 
 struct ChartResult {
@@ -48,6 +72,7 @@ struct ChartResult {
   std::vector<GeometryImage> images;  // one per grid size, unquantized float coordinates
   BoundaryAllocation allocation;      // what was used (pass it back next frame)
   ChartStats stats;
+  std::shared_ptr<const FrameMap> map;  // the map the images were resampled through
 };
 
 // Cuts `mesh` open along `cut`, lays the disk boundary on the square, parameterizes the interior,
@@ -56,6 +81,14 @@ struct ChartResult {
 // aligned).
 Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions& options,
                    const BoundaryAllocation* reuse, ChartResult* out);
+
+// Resamples every tier of a frame through `map`. `mesh` must have the faces of the mesh the map
+// was made on (the caller compares them) and its vertex count (kInvalidArgument otherwise); only
+// its positions differ. The result
+// has the map's layout and allocation, no flipped triangle (the parameter positions are those of a
+// valid map) and the map's stretch on these positions.
+Status chart_with_map(const std::shared_ptr<const FrameMap>& map, const TriMesh& mesh,
+                      ChartResult* out);
 
 }  // namespace giv::enc
 

@@ -329,6 +329,12 @@ int CutMeshEditor::split_edge(int a, int b, const Eigen::Vector3d& pos,
   const int mid = int(m_->V.size());
   m_->V.push_back(pos);
   m_->orig.push_back(-1);
+  const Eigen::Vector3d e = m_->V[b] - m_->V[a];
+  const double len2 = e.squaredNorm();
+  m_->split_from.resize(m_->V.size(), {-1, -1});
+  m_->split_t.resize(m_->V.size(), 0.0);
+  m_->split_from[mid] = {a, b};
+  m_->split_t[mid] = len2 > 0 ? (pos - m_->V[a]).dot(e) / len2 : 0.5;
   for (int f : faces) {
     auto& t = m_->F[f];
     int i = 0;

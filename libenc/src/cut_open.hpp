@@ -21,6 +21,12 @@ struct CutMesh {
   std::vector<Eigen::Vector3d> V;
   std::vector<std::array<int, 3>> F;
   std::vector<int> orig;  // original mesh vertex of each vertex, -1 for inserted vertices
+  // Inserted vertex v lies at (1 - split_t[v]) * V[a] + split_t[v] * V[b] with {a, b} =
+  // split_from[v], both lower than v (CutMeshEditor::split_edge fills them; unused entries of
+  // copied vertices are {-1, -1}). Every vertex is thus linear in the original ones: a later
+  // frame with the same faces places it at the same point of its surface (HeldMap).
+  std::vector<std::array<int, 2>> split_from;
+  std::vector<double> split_t;
 };
 
 // One run of the boundary loop along one cut path, in walk order (face orientation, so the disk

@@ -10,8 +10,11 @@
 
 namespace giv::enc {
 
-int refine_longest_edges(TriMesh* mesh, int min_vertices) {
+int refine_longest_edges(TriMesh* mesh, int min_vertices,
+                         std::vector<std::array<int, 2>>* midpoint_of) {
+  if (midpoint_of) midpoint_of->clear();
   if (int(mesh->V.size()) >= min_vertices || mesh->F.empty()) return 0;
+  const size_t given = mesh->V.size();
   CutMesh cm;
   cm.V = std::move(mesh->V);
   cm.F = std::move(mesh->F);
@@ -48,6 +51,8 @@ int refine_longest_edges(TriMesh* mesh, int min_vertices) {
     for (int o : opposite) push(mid, o);
     ++splits;
   }
+  if (midpoint_of && cm.split_from.size() > given)
+    midpoint_of->assign(cm.split_from.begin() + long(given), cm.split_from.end());
   mesh->V = std::move(cm.V);
   mesh->F = std::move(cm.F);
   return splits;

@@ -4,6 +4,9 @@
 #ifndef GIV_ENC_MESH_REFINE_HPP
 #define GIV_ENC_MESH_REFINE_HPP
 
+#include <array>
+#include <vector>
+
 #include "mesh.hpp"
 
 namespace giv::enc {
@@ -11,8 +14,10 @@ namespace giv::enc {
 // Splits the longest edge (ties: the lowest vertex pair) until the mesh has at least
 // `min_vertices` vertices. Meshes that already have as many are left alone. The mesh must be
 // edge-manifold (each edge in one or two faces), as validate_mesh's output is. Returns the number
-// of splits. Deterministic.
-int refine_longest_edges(TriMesh* mesh, int min_vertices);
+// of splits. Deterministic. `midpoint_of` (optional) receives, for each added vertex in order
+// (ids from the input's vertex count on), the two vertices whose midpoint it is.
+int refine_longest_edges(TriMesh* mesh, int min_vertices,
+                         std::vector<std::array<int, 2>>* midpoint_of = nullptr);
 
 }  // namespace giv::enc
 

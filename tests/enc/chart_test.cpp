@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -171,6 +172,62 @@ double mean_image_difference(const GeometryImage& a, const GeometryImage& b) {
                            a.xyz[i + 2] - b.xyz[i + 2])
                .norm();
   return sum / double(a.xyz.size() / 3);
+}
+
+// A map made on one frame and applied to a moved copy (same faces) by a similarity transform: each
+// sample must be the transformed sample (the map is linear in the vertices and arclength
+// fractions are similarity-invariant), the layout and allocation the map's, the stretch the same.
+TEST(Chart, HeldMapFollowsASimilarity) {
+  TriMesh a = icosphere(4);
+  add_protrusions(&a);
+  const CutGraph cut = five_leaf_cut(a);
+  ChartOptions o;
+  o.grid_sizes = {65, 33};
+  o.stretch_iterations = 2;
+  ChartResult ra;
+  ASSERT_TRUE(chart_frame(a, cut, o, nullptr, &ra).is_ok());
+  ASSERT_TRUE(ra.map);
+  EXPECT_GT(ra.stats.corner_splits + ra.stats.ear_splits, 0);  // inserted vertices are followed
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
+  const double scale = 1.75;
+  const Eigen::Vector3d shift(0.3, -2, 5);
+  TriMesh b = a;
+  for (auto& p : b.V) p = scale * (R * p) + shift;
+  ChartResult rb;
+  ASSERT_TRUE(chart_with_map(ra.map, b, &rb).is_ok());
+  EXPECT_TRUE(rb.stats.allocation_reused);
+  EXPECT_EQ(rb.stats.flipped, 0);
+  EXPECT_EQ(rb.allocation.intervals, ra.allocation.intervals);
+  EXPECT_EQ(rb.layout.tiers.size(), ra.layout.tiers.size());
+  EXPECT_NEAR(rb.stats.stretch_l2, ra.stats.stretch_l2, 1e-6 * ra.stats.stretch_l2);
+  ASSERT_EQ(rb.images.size(), ra.images.size());
+  for (size_t t = 0; t < ra.images.size(); ++t) {
+    ASSERT_EQ(rb.images[t].xyz.size(), ra.images[t].xyz.size());
+    double worst = 0;
+    for (size_t i = 0; i < ra.images[t].xyz.size(); i += 3) {
+      const Eigen::Vector3d pa(ra.images[t].xyz[i], ra.images[t].xyz[i + 1],
+                               ra.images[t].xyz[i + 2]);
+      const Eigen::Vector3d pb(rb.images[t].xyz[i], rb.images[t].xyz[i + 1],
+                               rb.images[t].xyz[i + 2]);
+      worst = std::max(worst, (scale * (R * pa) + shift - pb).norm());
+    }
+    EXPECT_LT(worst, 1e-5) << "tier " << t;  // float samples of coordinates up to ~10
+  }
+  check_chart(b, cut, rb, 0.05);
+  // A fresh chart of the moved frame would not be the same: the map itself is what is held.
+  TriMesh bent = a;
+  for (auto& p : bent.V) p.x() += 0.3 * p.y() * p.y();
+  ChartResult held, fresh;
+  ASSERT_TRUE(chart_with_map(ra.map, bent, &held).is_ok());
+  ASSERT_TRUE(chart_frame(bent, cut, o, &ra.allocation, &fresh).is_ok());
+  EXPECT_GT(mean_image_difference(held.images[0], fresh.images[0]), 1e-4);
+  check_chart(bent, cut, held, 0.05);
+  // Another vertex count is refused.
+  TriMesh fewer = a;
+  fewer.V.pop_back();
+  ChartResult bad;
+  EXPECT_EQ(chart_with_map(ra.map, fewer, &bad).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(Chart, InvariantToTriangulation) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 
 #include "feature_test_meshes.hpp"
 #include "mesh_topology.hpp"
@@ -84,6 +85,28 @@ TEST(MeshRefine, OpenMeshSplitsBoundaryEdges) {
   EXPECT_EQ(t.genus(), 0);
   EXPECT_NEAR(area(m), area(in), 1e-9 * area(in));
   EXPECT_LT((area_vector(m) - area_vector(in)).norm(), 1e-9 * area(in));
+}
+
+// The reported midpoints rebuild every added vertex from the input, bit for bit: a later frame
+// with the same faces is refined the same way from its own positions (the encoder's held map).
+TEST(MeshRefine, MidpointsRebuildTheAddedVertices) {
+  TriMesh m = icosphere(1);
+  const size_t given = m.V.size();
+  std::vector<std::array<int, 2>> mid;
+  const int splits = refine_longest_edges(&m, 300, &mid);
+  ASSERT_EQ(size_t(splits), mid.size());
+  ASSERT_EQ(m.V.size(), given + mid.size());
+  std::vector<Eigen::Vector3d> rebuilt(m.V.begin(), m.V.begin() + long(given));
+  for (const auto& [a, b] : mid) {
+    ASSERT_GE(a, 0);
+    ASSERT_LT(size_t(a), rebuilt.size());
+    ASSERT_LT(size_t(b), rebuilt.size());
+    rebuilt.push_back(0.5 * (rebuilt[size_t(a)] + rebuilt[size_t(b)]));
+  }
+  EXPECT_EQ(rebuilt, m.V);
+  TriMesh fine = icosphere(2);
+  EXPECT_EQ(refine_longest_edges(&fine, 100, &mid), 0);
+  EXPECT_TRUE(mid.empty());
 }
 
 TEST(MeshRefine, FineMeshUntouchedAndDeterministic) {
