@@ -73,6 +73,7 @@ int cmd_encode(int argc, char** argv) {
       std::atoi(arg(argc, argv, "--fresh-cut-flips", std::to_string(o.fresh_cut_flips).c_str()));
   o.stretch_iterations = std::atoi(
       arg(argc, argv, "--stretch-iterations", std::to_string(o.stretch_iterations).c_str()));
+  o.hold_map = !flag(argc, argv, "--no-hold-map");
   o.refine_vertices =
       std::atoi(arg(argc, argv, "--refine", std::to_string(o.refine_vertices).c_str()));
   o.frame_count_hint = static_cast<uint32_t>(files.size());
@@ -159,6 +160,11 @@ int cmd_encode(int argc, char** argv) {
   array("extremities", "%d", [](const giv::FrameStats& s) { return s.extremities; });
   array("cut_length", "%.5g", [](const giv::FrameStats& s) { return s.cut_length; });
   array("unfilled", "%d", [](const giv::FrameStats& s) { return s.unfilled; });
+  array("resample_error", "%.5g", [](const giv::FrameStats& s) { return s.resample_error; });
+  array("map_held", "%d", [](const giv::FrameStats& s) { return int(s.map_held); });
+  array("seconds_chart", "%.4f", [](const giv::FrameStats& s) { return s.seconds_chart; });
+  array("seconds_cut", "%.4f",
+        [](const giv::FrameStats& s) { return s.seconds_features + s.seconds_cut_graph; });
   // Why a new layout started at the frame ("" where none did).
   array("layout_change", "\"%s\"",
         [](const giv::FrameStats& s) { return s.new_layout ? s.layout_change.c_str() : ""; });

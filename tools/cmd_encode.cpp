@@ -36,6 +36,8 @@ const char kHelp[] =
     "  --gop N                frames per segment (random access interval), 1..100000 (default 30)\n"
     "  --no-temporal          fresh cut and layout every frame (no temporal coherence; baseline)\n"
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
+    "  --no-hold-map          chart every frame, also frames with the faces of the one before\n"
+    "                         (default: such frames are resampled through the segment's map)\n"
     "  --fps N                frame rate, 1..1000 (default 30)\n"
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
     "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 3;\n"
@@ -63,6 +65,7 @@ int cmd_encode(int argc, char** argv) {
              {"--gop", "N"},
              {"--no-temporal", nullptr},
              {"--largest-component", nullptr},
+             {"--no-hold-map", nullptr},
              {"--fps", "N"},
              {"--threads", "N"},
              {"--stretch-iterations", "N"},
@@ -104,6 +107,7 @@ int cmd_encode(int argc, char** argv) {
   o.gop = int(args.integer("--gop", 1, 100000, o.gop));
   o.temporal = !args.flag("--no-temporal");
   o.largest_component = args.flag("--largest-component");
+  o.hold_map = !args.flag("--no-hold-map");
   o.fps_num = uint32_t(args.integer("--fps", 1, 1000, o.fps_num));
   o.fps_den = 1;
   o.threads = int(args.integer("--threads", 1, 2, o.threads));
@@ -176,6 +180,9 @@ int cmd_encode(int argc, char** argv) {
                 sum.frames ? double(tb) / sum.frames : 0.0);
   }
   std::printf("  %.1f s, %.2f frames/s\n", secs, secs > 0 ? sum.frames / secs : 0.0);
+  if (sum.frames_held > 0)
+    std::printf("  %d frames resampled through an earlier frame's map (same faces)\n",
+                sum.frames_held);
   if (sum.charts_ahead > 0)
     std::printf("  %d frames charted ahead on a second thread (%d redone after a layout change)\n",
                 sum.charts_ahead, sum.charts_ahead_redone);

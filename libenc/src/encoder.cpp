@@ -6,11 +6,13 @@
 #include "giv/encoder.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -79,6 +81,11 @@ constexpr double kFreshGain = 2.0;
 // A fresh cut (fresh_cut_flips / fresh_cut_stretch) replaces a squeezed chart if this much less
 // stretched: the kept cut's frame is badly sampled, not merely drifting.
 constexpr double kRecutGain = 1.25;
+// A held map is given up (the frame is charted afresh, keeping the allocation) once its stretch
+// on the frame exceeds this many times its stretch on the frame it was made for. Samba, 128 tier,
+// qp 29 (bytes / Hausdorff): 1.1: 85,147 / 0.01245; 1.25: 86,716 / 0.01200; 1.5 (never given
+// up): 84,460 / 0.01218.
+constexpr double kHoldStretchGrowth = 1.25;
 
 // B-frames per run in every tier's H.264 (access units are written in decode order with their
 // presentation frame; spec/video.md).
@@ -119,7 +126,10 @@ struct Job {
   enc::TriMesh mesh;
   enc::TriMesh
       unrefined;  // the frame as given when `mesh` is refined (refine_vertices), else empty
+  std::vector<std::array<int, 2>> midpoint_of;  // refinement: the vertices each added one halves
   bool refined() const { return !unrefined.V.empty(); }
+  const enc::TriMesh& input() const { return refined() ? unrefined : mesh; }
+  bool hold_candidate = false;  // same faces as the frame before (EncoderOptions::hold_map)
   enc::CutGraph cut;
   int cut_gen = 0;  // generation of the builder that cut it (Impl::cut_gen)
   FrameStats stats;
@@ -155,6 +165,7 @@ bool same_allocation(const enc::BoundaryAllocation& a, const enc::BoundaryAlloca
 // passed in, so it can be computed ahead (on another thread) and used if the allocation the
 // sequential order would pass turns out to be the same.
 struct FirstChart {
+  bool deferred = false;  // not charted: a hold candidate, decided at its commit (chart_stage)
   bool reuse = false;
   enc::BoundaryAllocation used;  // the allocation passed in (when reuse)
   Status status;
@@ -183,12 +194,23 @@ struct Encoder::Impl {
   std::unique_ptr<enc::CutGraphBuilder> track_builder;
   int cut_gen = 0;  // written by the committer under mu
   int next_frame = 0;
+  std::vector<std::array<int, 3>> prev_input_faces;  // the last frame's, for hold_candidate
+  size_t prev_input_vertices = 0;
 
   // Chart stage: the committing chart thread, or the caller's thread when threads == 1.
   enc::ChartOptions chart_options;
   enc::BoundaryAllocation allocation;
   bool have_allocation = false;
   std::optional<enc::GeometryImage> prev_tier0;
+  // The map later frames with the same faces are resampled through (hold_map): the last chart
+  // that was not itself held, with the input faces it was made for and how that input was refined.
+  struct Held {
+    std::shared_ptr<const enc::FrameMap> map;
+    std::vector<std::array<int, 3>> input_faces;
+    size_t input_vertices = 0;
+    std::vector<std::array<int, 2>> midpoint_of;
+  };
+  std::optional<Held> held;
   std::deque<double> recent_stretch;  // tier-0 stretch of the last kRecentFrames charts
   static constexpr size_t kRecentFrames = 8;
   double usual_stretch() const {  // median of recent_stretch, 0 if none
@@ -297,6 +319,7 @@ struct Encoder::Impl {
     if (s.in_commit) {
       if (s.out_known) p.known = true, p.have = true, p.alloc = &s.out_alloc;
     } else if (s.done) {
+      if (s.first.deferred) return before;  // held, the allocation stays; else revalidated
       if (s.first.status.is_ok())
         p.known = true, p.have = true, p.alloc = &s.first.chart.allocation;
     } else if (s.started && reuse_decision(s.job, s.spec_have, s.spec_alloc)) {
@@ -310,7 +333,7 @@ struct Encoder::Impl {
   void revalidate() {
     Pred before{true, pub_have, &pub_allocation};
     for (auto& w : window) {
-      if (w->done && !w->in_commit && before.known &&
+      if (w->done && !w->in_commit && !w->first.deferred && before.known &&
           !still_valid(w->job, w->first, before.have, *before.alloc)) {
         w->started = w->done = false;
         ++summary.charts_ahead_redone;
@@ -325,7 +348,7 @@ struct Encoder::Impl {
     for (auto& w : window) {
       if (!w->started) {
         *with = before;
-        return before.known ? w.get() : nullptr;
+        return before.known || w->job.hold_candidate ? w.get() : nullptr;
       }
       before = predict_after(*w, before);
     }
@@ -345,8 +368,11 @@ struct Encoder::Impl {
         todo->spec_alloc = with.alloc ? *with.alloc : enc::BoundaryAllocation();
         l.unlock();
         FirstChart f =
-            first_chart(todo->job, reuse_decision(todo->job, todo->spec_have, todo->spec_alloc),
-                        todo->spec_alloc);
+            todo->job.hold_candidate
+                ? deferred_chart()
+                : first_chart(todo->job,
+                              reuse_decision(todo->job, todo->spec_have, todo->spec_alloc),
+                              todo->spec_alloc);
         l.lock();
         todo->first = std::move(f);
         todo->done = true;
@@ -358,8 +384,8 @@ struct Encoder::Impl {
         committing = true;
         Slot* sl = window.front().get();
         sl->in_commit = true;
-        const bool valid = commit_valid(sl->job, sl->first);
-        sl->out_known = valid && sl->first.status.is_ok();
+        const bool valid = sl->first.deferred || commit_valid(sl->job, sl->first);
+        sl->out_known = valid && !sl->first.deferred && sl->first.status.is_ok();
         if (sl->out_known) sl->out_alloc = sl->first.chart.allocation;
         l.unlock();
         const bool ahead = sl->spec_commit < sl->job.frame;
@@ -397,6 +423,12 @@ struct Encoder::Impl {
     return reuse_decision(job, have_allocation, allocation) && int(seg_images.size()) < opt.gop;
   }
 
+  static FirstChart deferred_chart() {
+    FirstChart f;
+    f.deferred = true;
+    return f;
+  }
+
   FirstChart first_chart(const Job& job, bool reuse, const enc::BoundaryAllocation& alloc) const {
     const Clock::time_point t0 = Clock::now();
     FirstChart f;
@@ -410,7 +442,8 @@ struct Encoder::Impl {
 
   Status submit(Job job) {
     if (workers.empty()) {
-      FirstChart first = first_chart(job, reuse_decision(job), allocation);
+      FirstChart first =
+          job.hold_candidate ? deferred_chart() : first_chart(job, reuse_decision(job), allocation);
       return chart_stage(std::move(job), std::move(first));
     }
     std::unique_lock<std::mutex> l(mu);
@@ -428,10 +461,57 @@ struct Encoder::Impl {
   Status chart_stage(Job job, FirstChart first) {
     if (job.cut_gen != cut_gen) {  // cut before a fresh cut that is followed
       GIV_RETURN_IF_ERROR(recut(&job));
-      first = first_chart(job, reuse_decision(job), allocation);
+      if (!first.deferred) first = first_chart(job, reuse_decision(job), allocation);
     }
     const Clock::time_point t0 = Clock::now();
-    const bool reuse = first.reuse;
+    enc::ChartResult chart;
+    const bool held_now = first.deferred && hold_chart(job, &chart);
+    bool reuse = true;
+    double seconds = 0;
+    if (!held_now) {
+      if (first.deferred) first = first_chart(job, reuse_decision(job), allocation);
+      reuse = first.reuse;
+      seconds = first.seconds;
+      GIV_RETURN_IF_ERROR(chart_as_usual(&job, reuse, std::move(first), &chart));
+    }
+    job.stats.map_held = held_now;
+    summary.frames_held += held_now;
+    if (opt.temporal && opt.hold_map && !held_now && chart.map) {
+      Held h;
+      h.map = chart.map;
+      h.input_faces = job.input().F;
+      h.input_vertices = job.input().V.size();
+      if (job.refined()) h.midpoint_of = job.midpoint_of;
+      held = std::move(h);
+    }
+    return chart_done(std::move(job), reuse, seconds + since(t0), std::move(chart));
+  }
+
+  // A hold candidate is resampled through the held map if the sequential state would keep its
+  // allocation (same cut structure, segment not full), its input has the held frame's faces, and
+  // the map has not stretched more than kHoldStretchGrowth times on it (limbs that bend far from
+  // the pose the map was made on squeeze their samples).
+  bool hold_chart(const Job& job, enc::ChartResult* chart) const {
+    if (!held || !reuse_decision(job) || !same_allocation(allocation, held->map->allocation))
+      return false;
+    const enc::TriMesh& in = job.input();
+    if (in.V.size() != held->input_vertices || in.F != held->input_faces) return false;
+    enc::TriMesh charted;  // refined as the held frame was, at this frame's positions
+    charted.V = in.V;
+    charted.V.reserve(in.V.size() + held->midpoint_of.size());
+    for (const auto& [a, b] : held->midpoint_of)
+      charted.V.push_back(0.5 * (charted.V[size_t(a)] + charted.V[size_t(b)]));
+    enc::ChartResult r;
+    if (!enc::chart_with_map(held->map, charted, &r).is_ok() ||
+        !(r.stats.stretch_l2 <= kHoldStretchGrowth * held->map->stretch_l2))
+      return false;
+    *chart = std::move(r);
+    return true;
+  }
+
+  // The chart of a frame that is not held: `first` and the fresh-cut rules.
+  Status chart_as_usual(Job* jp, bool reuse, FirstChart first, enc::ChartResult* out) {
+    Job& job = *jp;
     Status cs = std::move(first.status);
     enc::ChartResult chart = std::move(first.chart);
     if (!cs.is_ok() && reuse) {
@@ -482,6 +562,12 @@ struct Encoder::Impl {
     GIV_RETURN_IF_ERROR(with_context(cs, job.frame, job.name, "chart"));
     if (reuse && job.stats.layout_change.empty() && !chart.stats.allocation_reused)
       job.stats.layout_change = "walk";
+    *out = std::move(chart);
+    return Status::ok();
+  }
+
+  // The rest of the chart stage, held or not: checks, statistics, segment bookkeeping.
+  Status chart_done(Job job, bool reuse, double seconds_chart, enc::ChartResult chart) {
     recent_stretch.push_back(chart.stats.stretch_l2);
     if (recent_stretch.size() > kRecentFrames) recent_stretch.pop_front();
     if (chart.images.size() != opt.tiers.size() || chart.layout.tiers.size() != opt.tiers.size()) {
@@ -505,10 +591,11 @@ struct Encoder::Impl {
       allocation = chart.allocation;
       have_allocation = true;
     }
-    job.stats.seconds_chart = first.seconds + since(t0);
+    job.stats.seconds_chart = seconds_chart;
     job.stats.stretch = chart.stats.stretch_l2;
     job.stats.flipped = chart.stats.flipped;
     job.stats.unfilled = chart.stats.unfilled;
+    job.stats.resample_error = chart.stats.resample_error;
     job.stats.temporal_mse_8bit = prev_tier0 ? temporal_mse_8bit(chart.images[0], *prev_tier0) : -1;
     prev_tier0 = chart.images[0];
     summary.seconds_chart += job.stats.seconds_chart;
@@ -556,7 +643,10 @@ struct Encoder::Impl {
       return;
     }
     *chart = std::move(alt);
-    if (as_given) job->mesh = std::exchange(job->unrefined, enc::TriMesh());
+    if (as_given) {
+      job->mesh = std::exchange(job->unrefined, enc::TriMesh());
+      job->midpoint_of.clear();
+    }
     job->cut = std::move(cut);
     set_cut_stats(job->mesh, job->cut, &job->stats);
     job->stats.layout_change = change;
@@ -800,8 +890,15 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   job.stats.faces = int(job.mesh.F.size());
   if (int(job.mesh.V.size()) < m.opt.refine_vertices) {
     enc::TriMesh given = job.mesh;
-    if (enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices) > 0)
+    if (enc::refine_longest_edges(&job.mesh, m.opt.refine_vertices, &job.midpoint_of) > 0)
       job.unrefined = std::move(given);
+  }
+  {
+    const enc::TriMesh& in = job.input();
+    job.hold_candidate = m.opt.hold_map && m.opt.temporal && in.V.size() == m.prev_input_vertices &&
+                         in.F == m.prev_input_faces;
+    m.prev_input_faces = in.F;
+    m.prev_input_vertices = in.V.size();
   }
 
   if (m.opt.temporal) m.follow_fresh_cut();

@@ -32,15 +32,16 @@ using enc::TriMesh;
 
 using enc::testmesh::icosphere;
 
-// Frame t: a sphere with four animated protrusions ("head, arms, leg"), its sampling re-oriented
-// by a per-frame random rotation so that the connectivity differs from frame to frame.
-TriMesh synthetic_frame(int t) {
+// Frame t: a sphere with four animated protrusions ("head, arms, leg"). `resampled`: its sampling
+// is re-oriented by a per-frame random rotation so that the connectivity differs from frame to
+// frame; else the same faces every frame (a tracked mesh).
+TriMesh animated_frame(int t, bool resampled) {
   static const TriMesh base = icosphere(3);
   std::mt19937 rng(1234u + 31u * t);
   std::normal_distribution<double> g(0, 1);
   Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
   q.normalize();
-  const Eigen::Matrix3d R = q.toRotationMatrix();
+  const Eigen::Matrix3d R = resampled ? q.toRotationMatrix() : Eigen::Matrix3d::Identity();
   const double ph = 0.15 * t;
   const Eigen::Vector3d dirs[4] = {Eigen::Vector3d(0, 1, 0),
                                    Eigen::Vector3d(std::cos(ph), -0.2, std::sin(ph)).normalized(),
@@ -60,13 +61,26 @@ TriMesh synthetic_frame(int t) {
   return m;
 }
 
+TriMesh synthetic_frame(int t) {
+  return animated_frame(t, true);
+}
+TriMesh tracked_frame(int t) {
+  return animated_frame(t, false);
+}
+// The tracked frame with its face list rotated by t: other faces (as the encoder compares them).
+TriMesh reordered_frame(int t) {
+  TriMesh m = tracked_frame(t);
+  std::rotate(m.F.begin(), m.F.begin() + t % long(m.F.size()), m.F.end());
+  return m;
+}
+
 struct Encoded {
   std::vector<uint8_t> bytes;
   std::vector<FrameStats> stats;
   EncoderSummary summary;
 };
 
-Encoded encode(const EncoderOptions& base, int frames) {
+Encoded encode(const EncoderOptions& base, int frames, TriMesh (*frame)(int) = synthetic_frame) {
   Encoded e;
   EncoderOptions o = base;
   o.progress = [&](const FrameStats& s) { e.stats.push_back(s); };
@@ -74,7 +88,7 @@ Encoded encode(const EncoderOptions& base, int frames) {
   EXPECT_TRUE(enc.is_ok()) << enc.status().message();
   if (!enc.is_ok()) return e;
   for (int t = 0; t < frames; ++t) {
-    const Status s = enc.value()->add_frame(synthetic_frame(t), "synthetic_" + std::to_string(t));
+    const Status s = enc.value()->add_frame(frame(t), "synthetic_" + std::to_string(t));
     EXPECT_TRUE(s.is_ok()) << s.message();
     if (!s.is_ok()) return e;
   }
@@ -361,6 +375,58 @@ TEST(Encoder, EndToEndWatertightAndClose) {
   }
 }
 
+// A tracked mesh (the same faces every frame) is resampled through the map of each segment's
+// first frame: the other frames of the segment are held, consecutive geometry images move less
+// than when every frame is charted, the pipeline changes nothing, and every frame still decodes
+// watertight and close to its own input.
+TEST(Encoder, TrackedMeshHoldsTheMap) {
+  EncoderOptions o = small_options();  // gop 4
+  o.lossless = true;
+  const int frames = 8;
+  const Encoded held = encode(o, frames, tracked_frame);
+  ASSERT_EQ(held.stats.size(), size_t(frames));
+  int n_held = 0;
+  double mse_held = 0, mse_charted = 0;
+  for (int t = 0; t < frames; ++t) {
+    if (t % o.gop == 0) {
+      EXPECT_FALSE(held.stats[t].map_held) << "segment start " << t;
+    }
+    n_held += held.stats[t].map_held;
+  }
+  EXPECT_GE(n_held, 4);  // of the 6 frames after a segment start
+  o.hold_map = false;
+  const Encoded charted = encode(o, frames, tracked_frame);
+  ASSERT_EQ(charted.stats.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) {
+    EXPECT_FALSE(charted.stats[t].map_held);
+    if (held.stats[t].map_held) {
+      mse_held += held.stats[t].temporal_mse_8bit;
+      mse_charted += charted.stats[t].temporal_mse_8bit;
+    }
+  }
+  std::printf("[   info   ] held frames' temporal MSE %.4f held, %.4f charted\n", mse_held / n_held,
+              mse_charted / n_held);
+  EXPECT_LT(mse_held, mse_charted);
+  o.hold_map = true;
+  o.threads = 1;
+  EXPECT_EQ(encode(o, frames, tracked_frame).bytes, held.bytes);
+  // Different faces every frame: nothing to hold.
+  o.threads = 2;
+  for (const FrameStats& st : encode(o, 5, reordered_frame).stats) EXPECT_FALSE(st.map_held);
+
+  const Decoded d = decode(held.bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) {
+    expect_watertight(d.meshes[t], t);
+    const auto [worst, mean] = distance_to_input(d.meshes[t], tracked_frame(t));
+    const auto [back_worst, back_mean] = distance_to_input(tracked_frame(t), d.meshes[t]);
+    EXPECT_LT(mean, 0.002) << "frame " << t;
+    EXPECT_LT(worst, 0.01) << "frame " << t;
+    EXPECT_LT(back_mean, 0.005) << "frame " << t;
+    EXPECT_LT(back_worst, 0.03) << "frame " << t;
+  }
+}
+
 TEST(Encoder, LossyAndBaselineDecode) {
   EncoderOptions o = small_options();
   o.qp = 24;
@@ -418,6 +484,7 @@ EncoderOptions fresh_cut_test_options() {
   o.qp = 30;
   o.preset = "ultrafast";
   o.refine_vertices = 0;  // refined, these frames no longer squeeze or fold
+  o.hold_map = false;     // pcow is a tracked mesh: held frames are not charted, so never fold
   return o;
 }
 

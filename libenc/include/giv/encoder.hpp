@@ -30,7 +30,9 @@ struct FrameStats {
   double stretch = 0;           // parameterization stretch reported by the chart (tier 0)
   int flipped = 0;              // flipped parameter triangles of the chart (0 on a valid map)
   int unfilled = 0;             // grid samples the resampler filled from a neighbour, all tiers
+  double resample_error = 0;    // of the chart (ChartStats::resample_error), of the diagonal
   bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
+  bool map_held = false;        // resampled through an earlier frame's map (hold_map)
   // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
   // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
   // "gop" (allocation renewed where the GOP restarts the segment), "fold" / "squeeze" (the kept
@@ -107,6 +109,15 @@ struct EncoderOptions {
   // whose map folds (fresh_cut_flips) is cut and charted as given if that folds less (tvmc-dancer,
   // largest piece: 97.5 KB / Hausdorff 0.087 refined, 77.3 / 0.041 as given, 73.6 / 0.034 so).
   int refine_vertices = 8000;
+  // A frame with the same faces as the one before (a tracked mesh: Samba, pcow, horse-gallop) is
+  // resampled through the map of the segment's last charted frame while its cut structure and
+  // allocation stay: every sample stays on the same point of the surface, so consecutive geometry
+  // images differ only by the motion, and the frame is not cut open nor solved. The frame is
+  // charted afresh when the held map stretches more than 1.25 times on it. Temporal mode only.
+  // 128 tier, qp 32 (bytes / mean Hausdorff), off -> on: Samba 97,974 / 0.0142 -> 66,713 /
+  // 0.0134; horse-gallop 65,491 / 0.0149 -> 34,479 / 0.0172; pcow 277,853 / 0.0168 -> 179,277 /
+  // 0.0180 (at equal Hausdorff distance still about a third fewer bytes; bench/RESULTS.md).
+  bool hold_map = true;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
@@ -123,6 +134,7 @@ struct EncoderSummary {
   // threads >= 2: frames charted before the previous frame was committed, and how many charts
   // were made again because a frame before them changed the boundary allocation.
   int charts_ahead = 0, charts_ahead_redone = 0;
+  int frames_held = 0;  // frames resampled through an earlier frame's map (hold_map)
 };
 
 class Encoder {
