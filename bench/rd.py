@@ -306,7 +306,11 @@ def analyse(ctx, rows):
 
 
 def plot(ctx, rows, seqs):
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:  # plots are optional: the CSV/JSON outputs are complete without them
+        log("[rd] matplotlib not installed (python3-matplotlib): no plots")
+        return
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     pdir = os.path.join(ctx.out, "plots")

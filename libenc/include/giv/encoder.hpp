@@ -116,7 +116,8 @@ struct EncoderOptions {
   // charted afresh when the held map stretches more than 1.25 times on it. Temporal mode only.
   // 128 tier, qp 32 (bytes / mean Hausdorff), off -> on: Samba 97,974 / 0.0142 -> 66,713 /
   // 0.0134; horse-gallop 65,491 / 0.0149 -> 34,479 / 0.0172; pcow 277,853 / 0.0168 -> 179,277 /
-  // 0.0180 (at equal Hausdorff distance still about a third fewer bytes; bench/RESULTS.md).
+  // 0.0180. BD-rate at equal mean Hausdorff distance (qp 28-36): Samba -35%, horse-gallop -32%,
+  // pcow -28%.
   bool hold_map = true;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
