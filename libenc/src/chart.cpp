@@ -4,6 +4,7 @@
 #include <chrono>
 #include <limits>
 #include <string>
+#include <unordered_map>
 
 #include "boundary_layout.hpp"
 #include "cut_open.hpp"
@@ -35,31 +36,40 @@ bool allocation_fits(const BoundaryAllocation& a, uint64_t key,
   return true;
 }
 
-// ChartStats::resample_error of tier image `img` for cut-mesh positions `V` (`orig` as in
-// CutMesh) at parameter positions `uv`.
+// ChartStats::resample_error of tier image `img` for the input vertices among cut-mesh positions
+// `V` (orig >= 0): nearest samples are searched on a grid of diagonal/64 cells, two cells around.
 double resample_error(const std::vector<Eigen::Vector3d>& V, const std::vector<int>& orig,
-                      const std::vector<Eigen::Vector2d>& uv, const GeometryImage& img) {
-  const int n = img.n;
-  auto at = [&](int x, int y) {
-    const size_t i = (size_t(y) * n + x) * 3;
-    return Eigen::Vector3d(img.xyz[i], img.xyz[i + 1], img.xyz[i + 2]);
-  };
+                      const GeometryImage& img) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+  for (const auto& p : V) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double diag = (hi - lo).norm();
+  if (!(diag > 0)) return 0;
+  const double cell = diag / 64;
+  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const long x = long(std::floor((p.x() - lo.x()) / cell)) + dx;
+    const long y = long(std::floor((p.y() - lo.y()) / cell)) + dy;
+    const long z = long(std::floor((p.z() - lo.z()) / cell)) + dz;
+    return (x * 1000003L + y) * 1000033L + z;
+  };
+  std::unordered_map<long, std::vector<Eigen::Vector3d>> grid;
+  for (size_t i = 0; i < img.xyz.size(); i += 3) {
+    const Eigen::Vector3d p(img.xyz[i], img.xyz[i + 1], img.xyz[i + 2]);
+    grid[key(p, 0, 0, 0)].push_back(p);
+  }
   double worst = 0;
   for (size_t v = 0; v < V.size(); ++v) {
-    lo = lo.cwiseMin(V[v]);
-    hi = hi.cwiseMax(V[v]);
     if (orig[v] < 0) continue;
-    const double u = std::clamp(uv[v].x(), 0.0, double(n - 1));
-    const double w = std::clamp(uv[v].y(), 0.0, double(n - 1));
-    const int x = std::min(n - 2, int(u)), y = std::min(n - 2, int(w));
-    const double fx = u - x, fy = w - y;
-    const Eigen::Vector3d p = (1 - fy) * ((1 - fx) * at(x, y) + fx * at(x + 1, y)) +
-                              fy * ((1 - fx) * at(x, y + 1) + fx * at(x + 1, y + 1));
-    worst = std::max(worst, (p - V[v]).norm());
+    double best = 2 * cell;
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dz = -2; dz <= 2; ++dz) {
+          auto it = grid.find(key(V[v], dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (const auto& q : it->second) best = std::min(best, (q - V[v]).norm());
+        }
+    worst = std::max(worst, best);
   }
-  const double diag = (hi - lo).norm();
-  return diag > 0 ? worst / diag : 0;
+  return worst / diag;
 }
 
 }  // namespace
@@ -145,7 +155,7 @@ Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions&
     resample_tier(mesh, cut, cr.mesh, uv[t], layout.tiers[t], &r.images[t].xyz, &unfilled);
     r.stats.unfilled += unfilled;
   }
-  r.stats.resample_error = resample_error(cr.mesh.V, cr.mesh.orig, uv[0], r.images[0]);
+  r.stats.resample_error = resample_error(cr.mesh.V, cr.mesh.orig, r.images[0]);
   r.stats.seconds_resample = seconds_since(t2);
   auto map = std::make_shared<FrameMap>();
   map->cut = cut;
@@ -196,7 +206,7 @@ Status chart_with_map(const std::shared_ptr<const FrameMap>& map, const TriMesh&
     resample_tier(mesh, m.cut, cm, m.uv[t], m.layout.tiers[t], &r.images[t].xyz, &unfilled);
     r.stats.unfilled += unfilled;
   }
-  r.stats.resample_error = resample_error(cm.V, src.orig, m.uv[0], r.images[0]);
+  r.stats.resample_error = resample_error(cm.V, src.orig, r.images[0]);
   r.stats.seconds_resample = seconds_since(t0);
   r.map = map;
   *out = std::move(r);

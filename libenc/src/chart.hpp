@@ -43,12 +43,10 @@ struct ChartStats {
   bool allocation_reused = false;
   double seconds_cut = 0, seconds_param = 0, seconds_resample = 0;
   int unfilled = 0;  // grid samples filled from a neighbour (0 on a valid map), all tiers
-  // Largest distance between a vertex of the input and the tier-0 geometry image at the vertex's
-  // parameter position (bilinear between the four samples around it), relative to the bounding-box
-  // diagonal: how much of the surface the samples miss (a squeezed toe), before any coding. A
-  // diagnostic: on Samba's fresh charts it follows the lossless Hausdorff distance (correlation
-  // 0.93 over every 5th frame); on held maps it overstates it (a vertex is measured at its own
-  // parameter position, not at the nearest point of the resampled surface).
+  // Largest distance from a vertex of the input to the nearest tier-0 sample, relative to the
+  // bounding-box diagonal (capped at 2/64): how much of the surface the samples miss (a squeezed
+  // toe), before any coding. On Samba it follows the per-frame lossless Hausdorff distance
+  // (correlation 0.93 charting every frame, 0.94 holding, every 5th frame).
   double resample_error = 0;
 };
 

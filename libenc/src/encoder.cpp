@@ -465,14 +465,23 @@ struct Encoder::Impl {
     }
     const Clock::time_point t0 = Clock::now();
     enc::ChartResult chart;
-    const bool held_now = first.deferred && hold_chart(job, &chart);
+    const Hold hold = first.deferred ? hold_chart(job, &chart) : Hold::kNo;
+    bool held_now = hold == Hold::kYes;
     bool reuse = true;
     double seconds = 0;
     if (!held_now) {
+      enc::ChartResult held_chart = std::move(chart);
       if (first.deferred) first = first_chart(job, reuse_decision(job), allocation);
-      reuse = first.reuse;
-      seconds = first.seconds;
-      GIV_RETURN_IF_ERROR(chart_as_usual(&job, reuse, std::move(first), &chart));
+      if (hold == Hold::kSegmentStart &&
+          (!first.status.is_ok() ||
+           held_chart.stats.resample_error <= first.chart.stats.resample_error)) {
+        chart = std::move(held_chart);  // the held map still samples the surface as well
+        held_now = true;
+      } else {
+        reuse = first.reuse;
+        seconds = first.seconds;
+        GIV_RETURN_IF_ERROR(chart_as_usual(&job, reuse, std::move(first), &chart));
+      }
     }
     job.stats.map_held = held_now;
     summary.frames_held += held_now;
@@ -487,26 +496,30 @@ struct Encoder::Impl {
     return chart_done(std::move(job), reuse, seconds + since(t0), std::move(chart));
   }
 
-  // A hold candidate is resampled through the held map if the sequential state would keep its
-  // allocation (same cut structure, segment not full), its input has the held frame's faces, and
-  // the map has not stretched more than kHoldStretchGrowth times on it (limbs that bend far from
-  // the pose the map was made on squeeze their samples).
-  bool hold_chart(const Job& job, enc::ChartResult* chart) const {
-    if (!held || !reuse_decision(job) || !same_allocation(allocation, held->map->allocation))
-      return false;
+  // Whether a hold candidate is resampled through the held map (*chart receives the held chart).
+  // kNo: the sequential state does not keep the allocation (another cut structure), the input
+  // does not have the held frame's faces, or the map stretched more than kHoldStretchGrowth times
+  // on it (limbs that bend far from the pose the map was made on squeeze their samples).
+  // kSegmentStart: the segment is full; the frame is also charted afresh and the held map kept if
+  // it misses no more of the surface (resample_error): an IDR comes anyway, but a map made on an
+  // unlucky pose (Samba frame 30 misses the toes of one foot) would be held for a whole segment.
+  // kYes otherwise.
+  enum class Hold { kNo, kYes, kSegmentStart };
+  Hold hold_chart(const Job& job, enc::ChartResult* chart) const {
+    if (!held || !reuse_decision(job, have_allocation, allocation) ||
+        !same_allocation(allocation, held->map->allocation))
+      return Hold::kNo;
     const enc::TriMesh& in = job.input();
-    if (in.V.size() != held->input_vertices || in.F != held->input_faces) return false;
+    if (in.V.size() != held->input_vertices || in.F != held->input_faces) return Hold::kNo;
     enc::TriMesh charted;  // refined as the held frame was, at this frame's positions
     charted.V = in.V;
     charted.V.reserve(in.V.size() + held->midpoint_of.size());
     for (const auto& [a, b] : held->midpoint_of)
       charted.V.push_back(0.5 * (charted.V[size_t(a)] + charted.V[size_t(b)]));
-    enc::ChartResult r;
-    if (!enc::chart_with_map(held->map, charted, &r).is_ok() ||
-        !(r.stats.stretch_l2 <= kHoldStretchGrowth * held->map->stretch_l2))
-      return false;
-    *chart = std::move(r);
-    return true;
+    if (!enc::chart_with_map(held->map, charted, chart).is_ok() ||
+        !(chart->stats.stretch_l2 <= kHoldStretchGrowth * held->map->stretch_l2))
+      return Hold::kNo;
+    return int(seg_images.size()) >= opt.gop ? Hold::kSegmentStart : Hold::kYes;
   }
 
   // The chart of a frame that is not held: `first` and the fresh-cut rules.

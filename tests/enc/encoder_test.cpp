@@ -387,13 +387,9 @@ TEST(Encoder, TrackedMeshHoldsTheMap) {
   ASSERT_EQ(held.stats.size(), size_t(frames));
   int n_held = 0;
   double mse_held = 0, mse_charted = 0;
-  for (int t = 0; t < frames; ++t) {
-    if (t % o.gop == 0) {
-      EXPECT_FALSE(held.stats[t].map_held) << "segment start " << t;
-    }
-    n_held += held.stats[t].map_held;
-  }
-  EXPECT_GE(n_held, 4);  // of the 6 frames after a segment start
+  EXPECT_FALSE(held.stats[0].map_held);
+  for (int t = 0; t < frames; ++t) n_held += held.stats[t].map_held;
+  EXPECT_GE(n_held, 5);  // of frames 1-7 (frame 4 starts a segment: held if its map is as good)
   o.hold_map = false;
   const Encoded charted = encode(o, frames, tracked_frame);
   ASSERT_EQ(charted.stats.size(), size_t(frames));
@@ -534,6 +530,33 @@ TEST(Encoder, SambaFramesEndToEnd) {
   const auto [worst, mean] = distance_to_input(d.meshes[0], in[0]);
   EXPECT_LT(mean, 0.02);
   (void)worst;
+}
+
+// Real data: Samba frames 0-31 at gop 30. The map charted on frame 30 misses the toes of one foot
+// (the lossless Hausdorff distance of frames 30-45 was 0.016 against 0.008 before); the map held
+// since frame 0 misses less, so at the segment start it is kept instead of the fresh chart.
+TEST(Encoder, SegmentStartKeepsTheBetterMap) {
+  const std::string dir = data_dir() + "/samba";
+  if (!std::filesystem::exists(dir + "/frame_0000.ply")) GTEST_SKIP() << "no samba data in " << dir;
+  const int frames = 32;
+  std::vector<TriMesh> in;
+  ASSERT_TRUE(read_frames(dir, 0, frames, &in));
+  EncoderOptions o;
+  o.tiers = {128};
+  o.qp = 30;
+  o.preset = "ultrafast";
+  std::vector<FrameStats> held, charted;
+  const std::vector<uint8_t> bytes = encode_collecting(o, in, &held);
+  o.hold_map = false;
+  encode_collecting(o, in, &charted);
+  ASSERT_EQ(held.size(), size_t(frames));
+  ASSERT_EQ(charted.size(), size_t(frames));
+  // The case: frame 30's fresh chart misses more of the surface than the held map does.
+  EXPECT_GT(charted[30].resample_error, held[29].resample_error);
+  EXPECT_TRUE(held[30].map_held);
+  EXPECT_FALSE(held[30].new_layout);  // the same layout in the next segment
+  EXPECT_LT(held[30].resample_error, charted[30].resample_error);
+  expect_decodes_watertight(bytes, frames);
 }
 
 // Real data: pcow frames 140-175. The cut kept from frame 140 on routes paths where the maps of

@@ -110,10 +110,12 @@ struct EncoderOptions {
   // largest piece: 97.5 KB / Hausdorff 0.087 refined, 77.3 / 0.041 as given, 73.6 / 0.034 so).
   int refine_vertices = 8000;
   // A frame with the same faces as the one before (a tracked mesh: Samba, pcow, horse-gallop) is
-  // resampled through the map of the segment's last charted frame while its cut structure and
-  // allocation stay: every sample stays on the same point of the surface, so consecutive geometry
-  // images differ only by the motion, and the frame is not cut open nor solved. The frame is
-  // charted afresh when the held map stretches more than 1.25 times on it. Temporal mode only.
+  // resampled through the last charted frame's map while its cut structure and allocation stay:
+  // every sample stays on the same point of the surface, so consecutive geometry images differ
+  // only by the motion, and the frame is not cut open nor solved. The frame is charted afresh
+  // when the held map stretches more than 1.25 times on it, and at each segment start, where the
+  // held map is kept if the fresh chart misses more of the surface (resample_error). Temporal
+  // mode only.
   // 128 tier, qp 32 (bytes / mean Hausdorff), off -> on: Samba 97,974 / 0.0142 -> 66,713 /
   // 0.0134; horse-gallop 65,491 / 0.0149 -> 34,479 / 0.0172; pcow 277,853 / 0.0168 -> 179,277 /
   // 0.0180. BD-rate at equal mean Hausdorff distance (qp 28-36): Samba -35%, horse-gallop -32%,
