@@ -471,7 +471,8 @@ struct Encoder::Impl {
     double seconds = 0;
     if (!held_now) {
       enc::ChartResult held_chart = std::move(chart);
-      if (first.deferred) first = first_chart(job, reuse_decision(job), allocation);
+      const bool ahead = !first.deferred;  // else charted here, inside since(t0)
+      if (!ahead) first = first_chart(job, reuse_decision(job), allocation);
       if (hold == Hold::kSegmentStart &&
           (!first.status.is_ok() ||
            held_chart.stats.resample_error <= first.chart.stats.resample_error)) {
@@ -479,7 +480,7 @@ struct Encoder::Impl {
         held_now = true;
       } else {
         reuse = first.reuse;
-        seconds = first.seconds;
+        if (ahead) seconds = first.seconds;
         GIV_RETURN_IF_ERROR(chart_as_usual(&job, reuse, std::move(first), &chart));
       }
     }
