@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <string>
-#include <unordered_map>
 
 #include "boundary_layout.hpp"
 #include "cut_open.hpp"
@@ -38,6 +39,8 @@ bool allocation_fits(const BoundaryAllocation& a, uint64_t key,
 
 // ChartStats::resample_error of tier image `img` for the input vertices among cut-mesh positions
 // `V` (orig >= 0): nearest samples are searched on a grid of diagonal/64 cells, two cells around.
+// The samples are binned once into a dense grid (CSR over the cells): held frames run this for
+// every frame, so it must cost about what their resampling does.
 double resample_error(const std::vector<Eigen::Vector3d>& V, const std::vector<int>& orig,
                       const GeometryImage& img) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max()), hi = -lo;
@@ -45,28 +48,47 @@ double resample_error(const std::vector<Eigen::Vector3d>& V, const std::vector<i
   const double diag = (hi - lo).norm();
   if (!(diag > 0)) return 0;
   const double cell = diag / 64;
-  auto key = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
-    const long x = long(std::floor((p.x() - lo.x()) / cell)) + dx;
-    const long y = long(std::floor((p.y() - lo.y()) / cell)) + dy;
-    const long z = long(std::floor((p.z() - lo.z()) / cell)) + dz;
-    return (x * 1000003L + y) * 1000033L + z;
+  // Samples are convex combinations of the vertices, so they lie in [lo, hi]: cells 0..64.
+  const long dim = long(std::floor(diag / cell)) + 2;
+  auto coord = [&](double p, double l) { return long(std::floor((p - l) / cell)); };
+  auto index = [&](long x, long y, long z) -> long {
+    if (x < 0 || y < 0 || z < 0 || x >= dim || y >= dim || z >= dim) return -1;
+    return (x * dim + y) * dim + z;
   };
-  std::unordered_map<long, std::vector<Eigen::Vector3d>> grid;
-  for (size_t i = 0; i < img.xyz.size(); i += 3) {
-    const Eigen::Vector3d p(img.xyz[i], img.xyz[i + 1], img.xyz[i + 2]);
-    grid[key(p, 0, 0, 0)].push_back(p);
+  const size_t n = img.xyz.size() / 3;
+  std::vector<long> cell_of(n);
+  std::vector<int> begin(size_t(dim * dim * dim) + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const float* q = &img.xyz[3 * i];
+    cell_of[i] = index(coord(q[0], lo.x()), coord(q[1], lo.y()), coord(q[2], lo.z()));
+    if (cell_of[i] >= 0) ++begin[size_t(cell_of[i]) + 1];
+  }
+  for (size_t c = 1; c < begin.size(); ++c) begin[c] += begin[c - 1];
+  std::vector<Eigen::Vector3d> binned(size_t(begin.back()));
+  std::vector<int> fill(begin.begin(), begin.end() - 1);
+  for (size_t i = 0; i < n; ++i) {
+    if (cell_of[i] < 0) continue;
+    const float* q = &img.xyz[3 * i];
+    binned[size_t(fill[size_t(cell_of[i])]++)] = Eigen::Vector3d(q[0], q[1], q[2]);
   }
   double worst = 0;
   for (size_t v = 0; v < V.size(); ++v) {
     if (orig[v] < 0) continue;
+    const long x = coord(V[v].x(), lo.x()), y = coord(V[v].y(), lo.y()),
+               z = coord(V[v].z(), lo.z());
     double best = 2 * cell;
-    for (int dx = -2; dx <= 2; ++dx)
-      for (int dy = -2; dy <= 2; ++dy)
-        for (int dz = -2; dz <= 2; ++dz) {
-          auto it = grid.find(key(V[v], dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (const auto& q : it->second) best = std::min(best, (q - V[v]).norm());
-        }
+    // The 27 cells around first: a sample two cells away along an axis is at least a cell away,
+    // so the outer ring can only matter when nothing nearer than a cell was found.
+    for (long r = 1; r <= 2 && best > cell * (r - 1); ++r)
+      for (long dx = -r; dx <= r; ++dx)
+        for (long dy = -r; dy <= r; ++dy)
+          for (long dz = -r; dz <= r; ++dz) {
+            if (r > 1 && std::max({std::labs(dx), std::labs(dy), std::labs(dz)}) < r) continue;
+            const long c = index(x + dx, y + dy, z + dz);
+            if (c < 0) continue;
+            for (int k = begin[size_t(c)]; k < begin[size_t(c) + 1]; ++k)
+              best = std::min(best, (binned[size_t(k)] - V[v]).norm());
+          }
     worst = std::max(worst, best);
   }
   return worst / diag;
