@@ -94,6 +94,21 @@ double resample_error(const std::vector<Eigen::Vector3d>& V, const std::vector<i
   return worst / diag;
 }
 
+// Every tier's image of `r` from the cut mesh `cm` (its input vertices: `orig`) at parameter
+// positions `uv`, with r->stats.unfilled and resample_error.
+void resample_tiers(const TriMesh& mesh, const CutGraph& cut, const CutMesh& cm,
+                    const std::vector<int>& orig,
+                    const std::vector<std::vector<Eigen::Vector2d>>& uv, ChartResult* r) {
+  r->images.resize(uv.size());
+  for (size_t t = 0; t < uv.size(); ++t) {
+    int unfilled = 0;
+    r->images[t].n = r->layout.tiers[t].grid_size;
+    resample_tier(mesh, cut, cm, uv[t], r->layout.tiers[t], &r->images[t].xyz, &unfilled);
+    r->stats.unfilled += unfilled;
+  }
+  r->stats.resample_error = resample_error(cm.V, orig, r->images[0]);
+}
+
 }  // namespace
 
 Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions& options,
@@ -170,14 +185,7 @@ Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions&
   r.stats.seconds_param = seconds_since(t1);
 
   const auto t2 = std::chrono::steady_clock::now();
-  r.images.resize(sizes.size());
-  for (size_t t = 0; t < sizes.size(); ++t) {
-    int unfilled = 0;
-    r.images[t].n = sizes[t];
-    resample_tier(mesh, cut, cr.mesh, uv[t], layout.tiers[t], &r.images[t].xyz, &unfilled);
-    r.stats.unfilled += unfilled;
-  }
-  r.stats.resample_error = resample_error(cr.mesh.V, cr.mesh.orig, r.images[0]);
+  resample_tiers(mesh, cut, cr.mesh, cr.mesh.orig, uv, &r);
   r.stats.seconds_resample = seconds_since(t2);
   auto map = std::make_shared<FrameMap>();
   map->cut = cut;
@@ -221,14 +229,7 @@ Status chart_with_map(const std::shared_ptr<const FrameMap>& map, const TriMesh&
   r.allocation = m.allocation;
   r.stats.allocation_reused = true;
   r.stats.stretch_l2 = l2_stretch(cm, m.uv[0]);
-  r.images.resize(m.uv.size());
-  for (size_t t = 0; t < m.uv.size(); ++t) {
-    int unfilled = 0;
-    r.images[t].n = m.layout.tiers[t].grid_size;
-    resample_tier(mesh, m.cut, cm, m.uv[t], m.layout.tiers[t], &r.images[t].xyz, &unfilled);
-    r.stats.unfilled += unfilled;
-  }
-  r.stats.resample_error = resample_error(cm.V, src.orig, r.images[0]);
+  resample_tiers(mesh, m.cut, cm, src.orig, m.uv, &r);
   r.stats.seconds_resample = seconds_since(t0);
   r.map = map;
   *out = std::move(r);

@@ -203,11 +203,11 @@ struct Encoder::Impl {
   bool have_allocation = false;
   std::optional<enc::GeometryImage> prev_tier0;
   // The map later frames with the same faces are resampled through (hold_map): the last chart
-  // that was not itself held, with the input faces it was made for and how that input was refined.
+  // that was not itself held, with how its input was refined. Its input has the faces of the frame
+  // committed last (every frame that is not held makes the new one), so a hold candidate (same
+  // faces as the frame before) has them too.
   struct Held {
     std::shared_ptr<const enc::FrameMap> map;
-    std::vector<std::array<int, 3>> input_faces;
-    size_t input_vertices = 0;
     std::vector<std::array<int, 2>> midpoint_of;
   };
   std::optional<Held> held;
@@ -489,8 +489,6 @@ struct Encoder::Impl {
     if (opt.temporal && opt.hold_map && !held_now && chart.map) {
       Held h;
       h.map = chart.map;
-      h.input_faces = job.input().F;
-      h.input_vertices = job.input().V.size();
       if (job.refined()) h.midpoint_of = job.midpoint_of;
       held = std::move(h);
     }
@@ -498,8 +496,8 @@ struct Encoder::Impl {
   }
 
   // Whether a hold candidate is resampled through the held map (*chart receives the held chart).
-  // kNo: the sequential state does not keep the allocation (another cut structure), the input
-  // does not have the held frame's faces, or the map stretched more than kHoldStretchGrowth times
+  // kNo: the sequential state does not keep the allocation (another cut structure), or the map
+  // stretched more than kHoldStretchGrowth times
   // on it (limbs that bend far from the pose the map was made on squeeze their samples).
   // kSegmentStart: the segment is full; the frame is also charted afresh and the held map kept if
   // it misses no more of the surface (resample_error): an IDR comes anyway, but a map made on an
@@ -511,7 +509,7 @@ struct Encoder::Impl {
         !same_allocation(allocation, held->map->allocation))
       return Hold::kNo;
     const enc::TriMesh& in = job.input();
-    if (in.V.size() != held->input_vertices || in.F != held->input_faces) return Hold::kNo;
+    if (in.V.size() + held->midpoint_of.size() != held->map->mesh_vertices) return Hold::kNo;
     enc::TriMesh charted;  // refined as the held frame was, at this frame's positions
     charted.V = in.V;
     charted.V.reserve(in.V.size() + held->midpoint_of.size());
