@@ -37,7 +37,7 @@ const char kHelp[] =
     "  --no-temporal          fresh cut and layout every frame (no temporal coherence; baseline)\n"
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
     "  --no-hold-map          chart every frame, also frames with the faces of the one before\n"
-    "                         (default: such frames are resampled through the segment's map)\n"
+    "                         (default: such frames are resampled through an earlier frame's map)\n"
     "  --fps N                frame rate, 1..1000 (default 30)\n"
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
     "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 3;\n"

@@ -81,10 +81,9 @@ Status chart_frame(const TriMesh& mesh, const CutGraph& cut, const ChartOptions&
                    const BoundaryAllocation* reuse, ChartResult* out);
 
 // Resamples every tier of a frame through `map`. `mesh` must have the faces of the mesh the map
-// was made on (the caller compares them) and its vertex count (kInvalidArgument otherwise); only
-// its positions differ. The result
-// has the map's layout and allocation, no flipped triangle (the parameter positions are those of a
-// valid map) and the map's stretch on these positions.
+// was made on (the caller ensures it) and its vertex count (kInvalidArgument otherwise); only its
+// positions differ. The result has the map's layout and allocation, no flipped triangle (the
+// parameter positions are those of a valid map) and the map's stretch on these positions.
 Status chart_with_map(const std::shared_ptr<const FrameMap>& map, const TriMesh& mesh,
                       ChartResult* out);
 
