@@ -74,6 +74,8 @@ int cmd_encode(int argc, char** argv) {
   o.stretch_iterations = std::atoi(
       arg(argc, argv, "--stretch-iterations", std::to_string(o.stretch_iterations).c_str()));
   o.hold_map = !flag(argc, argv, "--no-hold-map");
+  o.track_radius =
+      std::atof(arg(argc, argv, "--track-radius", std::to_string(o.track_radius).c_str()));
   o.refine_vertices =
       std::atoi(arg(argc, argv, "--refine", std::to_string(o.refine_vertices).c_str()));
   o.frame_count_hint = static_cast<uint32_t>(files.size());
@@ -162,6 +164,7 @@ int cmd_encode(int argc, char** argv) {
   array("unfilled", "%d", [](const giv::FrameStats& s) { return s.unfilled; });
   array("resample_error", "%.5g", [](const giv::FrameStats& s) { return s.resample_error; });
   array("map_held", "%d", [](const giv::FrameStats& s) { return int(s.map_held); });
+  array("samples_tracked", "%d", [](const giv::FrameStats& s) { return s.samples_tracked; });
   array("seconds_chart", "%.4f", [](const giv::FrameStats& s) { return s.seconds_chart; });
   array("seconds_cut", "%.4f",
         [](const giv::FrameStats& s) { return s.seconds_features + s.seconds_cut_graph; });

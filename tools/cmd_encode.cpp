@@ -38,6 +38,9 @@ const char kHelp[] =
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
     "  --no-hold-map          chart every frame, also frames with the faces of the one before\n"
     "                         (default: such frames are resampled through an earlier frame's map)\n"
+    "  --track-radius R       a frame charted afresh inside a segment has its samples slide up\n"
+    "                         to R grid units toward the frame before's, 0..16 (default 4; 0 = "
+    "off)\n"
     "  --fps N                frame rate, 1..1000 (default 30)\n"
     "  --threads N            1 = single-threaded, 2 = pipelined (default 2)\n"
     "  --stretch-iterations N stretch-reducing reweighting solves per frame, 0..64 (default 3;\n"
@@ -66,6 +69,7 @@ int cmd_encode(int argc, char** argv) {
              {"--no-temporal", nullptr},
              {"--largest-component", nullptr},
              {"--no-hold-map", nullptr},
+             {"--track-radius", "R"},
              {"--fps", "N"},
              {"--threads", "N"},
              {"--stretch-iterations", "N"},
@@ -108,6 +112,7 @@ int cmd_encode(int argc, char** argv) {
   o.temporal = !args.flag("--no-temporal");
   o.largest_component = args.flag("--largest-component");
   o.hold_map = !args.flag("--no-hold-map");
+  o.track_radius = args.number("--track-radius", 0, 16, o.track_radius);
   o.fps_num = uint32_t(args.integer("--fps", 1, 1000, o.fps_num));
   o.fps_den = 1;
   o.threads = int(args.integer("--threads", 1, 2, o.threads));

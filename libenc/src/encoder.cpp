@@ -23,6 +23,7 @@
 #include "h264_encoder.hpp"
 #include "mesh_refine.hpp"
 #include "mesh_validate.hpp"
+#include "sample_tracking.hpp"
 
 namespace giv {
 namespace {
@@ -486,6 +487,7 @@ struct Encoder::Impl {
     }
     job.stats.map_held = held_now;
     summary.frames_held += held_now;
+    if (!held_now) track(&job, &chart);
     if (opt.temporal && opt.hold_map && !held_now && chart.map) {
       Held h;
       h.map = chart.map;
@@ -493,6 +495,21 @@ struct Encoder::Impl {
       held = std::move(h);
     }
     return chart_done(std::move(job), reuse, seconds + since(t0), std::move(chart));
+  }
+
+  // Sample tracking of a chart that was not held, against the previous frame of the open segment
+  // (none at a segment start: an IDR follows, and the fresh chart's own grid is the better start).
+  void track(Job* job, enc::ChartResult* chart) const {
+    if (!opt.temporal || !(opt.track_radius > 0) || !chart->map || seg_images.empty() ||
+        int(seg_images.size()) >= opt.gop || !same_layout(chart->layout, seg_layout))
+      return;
+    const enc::FrameMap& m = *chart->map;
+    for (size_t t = 0; t < chart->images.size() && t < m.uv.size(); ++t) {
+      enc::TrackStats ts;
+      enc::track_samples(m.cut_mesh, m.uv[t], seg_images.back()[t], opt.track_radius,
+                         &chart->images[t], &ts);
+      job->stats.samples_tracked += ts.moved;
+    }
   }
 
   // Whether a hold candidate is resampled through the held map (*chart receives the held chart).
@@ -829,6 +846,9 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   }
   if (o.stretch_iterations < 0 || o.stretch_iterations > 64) {
     return bad("stretch_iterations in [0, 64]");
+  }
+  if (!(o.track_radius >= 0 && o.track_radius <= 16)) {
+    return bad("track_radius in [0, 16]");
   }
   if (o.refine_vertices < 0 || o.refine_vertices > (1 << 20)) {
     return bad("refine_vertices in [0, 1048576]");

@@ -158,6 +158,13 @@ TEST(Encoder, RejectsBadOptions) {
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
   o.mb_qp_offset_strength = 20.5;
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.mb_qp_offset_strength = 5;
+  o.track_radius = -1;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.track_radius = std::nan("");
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.track_radius = 17;
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
 }
 
 // The option reaches x264: offsets change the bitstream, and 0 codes every macroblock at the
@@ -416,6 +423,53 @@ TEST(Encoder, TrackedMeshHoldsTheMap) {
     expect_watertight(d.meshes[t], t);
     const auto [worst, mean] = distance_to_input(d.meshes[t], tracked_frame(t));
     const auto [back_worst, back_mean] = distance_to_input(tracked_frame(t), d.meshes[t]);
+    EXPECT_LT(mean, 0.002) << "frame " << t;
+    EXPECT_LT(worst, 0.01) << "frame " << t;
+    EXPECT_LT(back_mean, 0.005) << "frame " << t;
+    EXPECT_LT(back_worst, 0.03) << "frame " << t;
+  }
+}
+
+// Frames charted afresh: inside a segment each frame's samples are tracked toward the frame
+// before's, at segment starts never. (synthetic_frame keeps the icosphere's face list while the
+// sphere turns under the shape, so holding is turned off: every frame is charted.)
+TEST(Encoder, ChartedFramesAreTracked) {
+  EncoderOptions o = small_options();  // gop 4
+  o.lossless = true;
+  o.hold_map = false;
+  const int frames = 8;
+  const Encoded tracked = encode(o, frames);
+  o.track_radius = 0;
+  const Encoded untracked = encode(o, frames);
+  ASSERT_EQ(tracked.stats.size(), size_t(frames));
+  ASSERT_EQ(untracked.stats.size(), size_t(frames));
+  double mse_tracked = 0, mse_untracked = 0;
+  int inside = 0;
+  for (int t = 0; t < frames; ++t) {
+    EXPECT_FALSE(tracked.stats[t].map_held);
+    EXPECT_EQ(untracked.stats[t].samples_tracked, 0);
+    if (t % 4 == 0 || tracked.stats[t].new_layout) {
+      EXPECT_EQ(tracked.stats[t].samples_tracked, 0) << "frame " << t;
+      continue;
+    }
+    EXPECT_GT(tracked.stats[t].samples_tracked, 0) << "frame " << t;
+    mse_tracked += tracked.stats[t].temporal_mse_8bit;
+    mse_untracked += untracked.stats[t].temporal_mse_8bit;
+    ++inside;
+  }
+  ASSERT_GE(inside, 4);
+  std::printf("[   info   ] temporal MSE inside segments %.4f tracked, %.4f untracked\n",
+              mse_tracked / inside, mse_untracked / inside);
+  EXPECT_LT(mse_tracked, 0.7 * mse_untracked);
+  o.track_radius = EncoderOptions().track_radius;
+  o.threads = 1;
+  EXPECT_EQ(encode(o, frames).bytes, tracked.bytes);
+  const Decoded d = decode(tracked.bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) {
+    expect_watertight(d.meshes[t], t);
+    const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
+    const auto [back_worst, back_mean] = distance_to_input(synthetic_frame(t), d.meshes[t]);
     EXPECT_LT(mean, 0.002) << "frame " << t;
     EXPECT_LT(worst, 0.01) << "frame " << t;
     EXPECT_LT(back_mean, 0.005) << "frame " << t;

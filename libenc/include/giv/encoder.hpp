@@ -30,9 +30,10 @@ struct FrameStats {
   double stretch = 0;           // parameterization stretch reported by the chart (tier 0)
   int flipped = 0;              // flipped parameter triangles of the chart (0 on a valid map)
   int unfilled = 0;             // grid samples the resampler filled from a neighbour, all tiers
-  double resample_error = 0;    // of the chart (ChartStats::resample_error), of the diagonal
+  double resample_error = 0;    // of the chart before sample tracking (ChartStats), of the diagonal
   bool new_layout = false;      // this frame starts a new boundary layout (and an IDR)
   bool map_held = false;        // resampled through an earlier frame's map (hold_map)
+  int samples_tracked = 0;  // interior samples moved by sample tracking (track_radius), all tiers
   // Why (when new_layout): "first", "structure:<cut graph reason>", "walk" (same cut structure,
   // another boundary walk), "stretch" (kept allocation too stretched), "chart" (it did not fit),
   // "gop" (allocation renewed where the GOP restarts the segment), "fold" / "squeeze" (the kept
@@ -121,6 +122,16 @@ struct EncoderOptions {
   // 0.0180. BD-rate at equal mean Hausdorff distance (qp 28-36): Samba -35%, horse-gallop -32%,
   // pcow -28%.
   bool hold_map = true;
+  // A frame charted afresh inside a segment (its own connectivity, or a tracked mesh whose held
+  // map was given up) has its parameter domain warped by a smooth flow of at most this many grid
+  // units, so that its samples come near the previous frame's (sample_tracking.hpp): each frame's
+  // map is solved on its own connectivity, so without this every sample slides a little over the
+  // surface from frame to frame. The cut (the square's border) is not moved; samples stay on the
+  // frame's surface. 0 = off; at most 16. Temporal mode only. 128 tier, qp 30 (bytes / mean
+  // Hausdorff), off -> 4: samba-fixed1000 158,539 / 0.0147 -> 140,149 / 0.0143; samba-mixed
+  // 196,798 / 0.0140 -> 178,448 / 0.0143; tvmc-pent 56,940 / 0.0116 -> 55,649 / 0.0122 (flat faces
+  // and sharp edges: the one sequence where it costs quality).
+  double track_radius = 4;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
   std::function<void(const FrameStats&)> progress;  // called from the charting thread
