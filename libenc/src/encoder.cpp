@@ -506,8 +506,9 @@ struct Encoder::Impl {
     const enc::FrameMap& m = *chart->map;
     for (size_t t = 0; t < chart->images.size() && t < m.uv.size(); ++t) {
       enc::TrackStats ts;
-      enc::track_samples(m.cut_mesh, m.uv[t], seg_images.back()[t], opt.track_radius,
-                         &chart->images[t], &ts);
+      // The slide is about proportional to the grid size: the radius is given for a 128 grid.
+      const double radius = opt.track_radius * (chart->images[t].n - 1) / 127.0;
+      enc::track_samples(m.cut_mesh, m.uv[t], seg_images.back()[t], radius, &chart->images[t], &ts);
       job->stats.samples_tracked += ts.moved;
     }
   }

@@ -124,13 +124,15 @@ struct EncoderOptions {
   bool hold_map = true;
   // A frame charted afresh inside a segment (its own connectivity, or a tracked mesh whose held
   // map was given up) has its parameter domain warped by a smooth flow of at most this many grid
-  // units, so that its samples come near the previous frame's (sample_tracking.hpp): each frame's
-  // map is solved on its own connectivity, so without this every sample slides a little over the
-  // surface from frame to frame. The cut (the square's border) is not moved; samples stay on the
-  // frame's surface. 0 = off; at most 16. Temporal mode only. 128 tier, qp 30 (bytes / mean
-  // Hausdorff), off -> 4: samba-fixed1000 158,539 / 0.0147 -> 140,149 / 0.0143; samba-mixed
-  // 196,798 / 0.0140 -> 178,448 / 0.0143; tvmc-pent 56,940 / 0.0116 -> 55,649 / 0.0122 (flat faces
-  // and sharp edges: the one sequence where it costs quality).
+  // units of a 128 grid (scaled to each tier's size: 8 at 256, 2 at 64), so that its samples come
+  // near the previous frame's (sample_tracking.hpp): each frame's map is solved on its own
+  // connectivity, so without this every sample slides a little over the surface from frame to
+  // frame. The cut (the square's border) is not moved; samples stay on the frame's surface.
+  // 0 = off; at most 16. Temporal mode only. qp 30 (bytes / mean Hausdorff), off -> 4: 128 tier:
+  // samba-fixed1000 158,539 / 0.0147 -> 140,149 / 0.0143; samba-mixed 196,798 / 0.0140 -> 178,448
+  // / 0.0143; tvmc-pent 56,940 / 0.0116 -> 55,649 / 0.0122 (flat faces and sharp edges: the one
+  // sequence where it costs quality). samba-fixed1000 at 256: 374,601 / 0.0100 -> 339,398 / 0.0102
+  // (radius 4 unscaled: 350,438 / 0.0103); at 64: 69,289 / 0.0201 -> 62,883 / 0.0201.
   double track_radius = 4;
   uint32_t frame_count_hint = 0;  // > 0: frame count written in the sequence header up front
                                   // (else it is patched at finish() if a patch callback exists)
