@@ -36,7 +36,7 @@ class TriangleGrid {
       Eigen::Matrix2d m;
       m.col(0) = uv[t[1]] - uv[t[0]];
       m.col(1) = uv[t[2]] - uv[t[0]];
-      if (!(std::abs(m.determinant()) > 1e-14)) continue;
+      if (!(std::abs(m.determinant()) > 1e-14) || !m.allFinite()) continue;
       usable_[f] = 1;
       to_bary_[f] = m.inverse();
     }
@@ -49,6 +49,7 @@ class TriangleGrid {
         fill.assign(begin_.begin(), begin_.end() - 1);
       }
       for (size_t f = 0; f < cm.F.size(); ++f) {
+        if (!usable_[f]) continue;  // also keeps a non-finite face from spanning every cell
         const auto& t = cm.F[f];
         const Eigen::Vector2d &a = uv[t[0]], &b = uv[t[1]], &c = uv[t[2]];
         const int x0 = clamp_cell(std::floor(std::min({a.x(), b.x(), c.x()}))),
@@ -91,7 +92,12 @@ class TriangleGrid {
   }
 
  private:
-  int clamp_cell(double c) const { return std::clamp(int(c), 0, cells_ - 1); }
+  // Clamped before the conversion: a non-finite or huge coordinate (a failed map, which the
+  // encoder rejects after tracking) must not reach int().
+  int clamp_cell(double c) const {
+    if (!(c >= 0)) return 0;
+    return c >= double(cells_ - 1) ? cells_ - 1 : int(c);
+  }
 
   const CutMesh& cm_;
   const std::vector<Eigen::Vector2d>& uv_;

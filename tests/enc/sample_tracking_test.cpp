@@ -123,6 +123,35 @@ TEST(SampleTracking, SameImageStays) {
   EXPECT_EQ(ts.moved, 0);
 }
 
+// A broken map (non-finite parameter positions or samples; the encoder rejects such a frame after
+// tracking) must not crash nor spread: the border stays, finite samples stay finite.
+TEST(SampleTracking, NonFiniteMapIsSurvived) {
+  const int n = 17;
+  CutMesh cm;
+  std::vector<Eigen::Vector2d> uv;
+  flat_disk(6, n, &cm, &uv);
+  uv[14] = Eigen::Vector2d(std::nan(""), 3.0);
+  uv[20] = Eigen::Vector2d(1e300, -1e300);
+  const GeometryImage prev = grid_image(n, bump);
+  GeometryImage img = grid_image(n, no_offset);
+  img.xyz[3 * (5 * n + 5)] = std::nanf("");
+  const GeometryImage fresh = img;
+  TrackStats ts;
+  track_samples(cm, uv, prev, 2.0, &img, &ts);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const size_t i = 3 * (size_t(y) * n + x);
+      for (int c = 0; c < 3; ++c) {
+        if (x == 0 || y == 0 || x == n - 1 || y == n - 1) {
+          EXPECT_EQ(img.xyz[i + c], fresh.xyz[i + c]);
+        }
+        if (std::isfinite(fresh.xyz[i + c])) {
+          EXPECT_TRUE(std::isfinite(img.xyz[i + c])) << x << "," << y;
+        }
+      }
+    }
+}
+
 // The case it is for: the same shape triangulated another way (another frame's connectivity) is
 // charted with its own map; tracking brings its samples nearer the first chart's, on its surface.
 TEST(SampleTracking, RetriangulatedShapeNearsThePreviousChart) {
