@@ -120,11 +120,10 @@ void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
   auto at3 = [](const std::vector<float>& v, size_t i) {
     return Eigen::Vector3d(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
   };
-  // The warped image: the surface at g + u(g) for every grid point g (border: u = 0).
-  std::vector<Eigen::Vector2d> u(nn, Eigen::Vector2d::Zero());
+  // The warped image w: the surface at g + u(g) for every interior grid point g that is on the map
+  // (ok); u is 0 elsewhere, the border included.
   std::vector<Eigen::Vector3d> w(nn);
-  for (size_t i = 0; i < nn; ++i) w[i] = at3(img->xyz, i);
-  std::vector<char> ok(nn, 0);  // interior points whose warp can be evaluated
+  std::vector<char> ok(nn, 0);
   // The surface at parameter point p; false off the map.
   auto evaluate = [&](const Eigen::Vector2d& p, Eigen::Vector3d* out) {
     int face;
@@ -140,45 +139,46 @@ void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
   // lines: tvmc-pent (flat faces, 90-degree edges), 128 tier, qp 30, mean Hausdorff 0.0116
   // untracked, 0.0125 exact, 0.0122 central; Samba-fixed1000 and -mixed are within 1% either way.
   std::vector<Eigen::Matrix<double, 3, 2>> jac(nn);
+  double trace = 0;
+  int count = 0;
   for (int y = 1; y < n - 1; ++y)
     for (int x = 1; x < n - 1; ++x) {
       const size_t i = size_t(y) * n + x;
       ok[i] = evaluate(Eigen::Vector2d(x, y), &w[i]);
+      if (!ok[i]) continue;
       jac[i].col(0) = 0.5 * (at3(img->xyz, i + 1) - at3(img->xyz, i - 1));
       jac[i].col(1) = 0.5 * (at3(img->xyz, i + size_t(n)) - at3(img->xyz, i - size_t(n)));
+      trace += jac[i].squaredNorm();
+      ++count;
     }
+  if (count == 0) return;
+  const double alpha = kSmoothness * trace / count;
   // Per point, as plain arrays for the sweeps: the update u = c + K * (sum of the 4 neighbours' u),
-  // K symmetric (k00, k01, k11), clamped to [lo, hi] (the window inside the square; 0 where the
-  // point is not on the map or on the border).
-  std::vector<Eigen::Vector2d> u0(nn);
-  std::vector<double> ux(nn, 0), uy(nn, 0), cx(nn, 0), cy(nn, 0), k00(nn, 0), k01(nn, 0),
-      k11(nn, 0), lox(nn, 0), hix(nn, 0), loy(nn, 0), hiy(nn, 0);
+  // K = alpha (J^T J + 4 alpha I)^-1 symmetric (k00, k01, k11, the same at every step since J is
+  // kept), clamped to [lo, hi] (the window inside the square; 0 off the map and on the border).
+  std::vector<double> ux(nn, 0), uy(nn, 0), u0x(nn, 0), u0y(nn, 0), cx(nn, 0), cy(nn, 0),
+      k00(nn, 0), k01(nn, 0), k11(nn, 0), lox(nn, 0), hix(nn, 0), loy(nn, 0), hiy(nn, 0);
+  std::vector<Eigen::Matrix2d> inv(nn);
   for (int y = 1; y < n - 1; ++y)
     for (int x = 1; x < n - 1; ++x) {
       const size_t i = size_t(y) * n + x;
       if (!ok[i]) continue;
       lox[i] = std::max(-radius, -double(x)), hix[i] = std::min(radius, double(n - 1 - x));
       loy[i] = std::max(-radius, -double(y)), hiy[i] = std::min(radius, double(n - 1 - y));
+      const Eigen::Matrix2d jtj = jac[i].transpose() * jac[i];
+      inv[i] = (jtj + 4 * alpha * Eigen::Matrix2d::Identity()).inverse();
+      k00[i] = alpha * inv[i](0, 0), k01[i] = alpha * inv[i](0, 1), k11[i] = alpha * inv[i](1, 1);
     }
   for (int o = 0; o < kRelinearizations; ++o) {
     // Linearized at the current flow u0, per point: |r + J (u - u0)|^2 + alpha * sum over the 4
     // neighbours of |u - u_nb|^2.
-    double trace = 0;
-    int count = 0;
-    for (size_t i = 0; i < nn; ++i)
-      if (ok[i]) trace += jac[i].squaredNorm(), ++count;
-    if (count == 0) break;
-    const double alpha = kSmoothness * trace / count;
-    u0 = u;
+    u0x = ux, u0y = uy;
     for (size_t i = 0; i < nn; ++i) {
       if (!ok[i]) continue;
-      const Eigen::Matrix2d jtj = jac[i].transpose() * jac[i];
-      const Eigen::Matrix2d inv = (jtj + 4 * alpha * Eigen::Matrix2d::Identity()).inverse();
-      const Eigen::Vector2d c =
-          inv * (jtj * u0[i] - jac[i].transpose() * (w[i] - at3(prev.xyz, i)));
+      const Eigen::Vector2d u0(u0x[i], u0y[i]);
+      const Eigen::Vector2d c = inv[i] * (jac[i].transpose() * jac[i] * u0 -
+                                          jac[i].transpose() * (w[i] - at3(prev.xyz, i)));
       cx[i] = c.x(), cy[i] = c.y();
-      k00[i] = alpha * inv(0, 0), k01[i] = alpha * inv(0, 1), k11[i] = alpha * inv(1, 1);
-      ux[i] = u[i].x(), uy[i] = u[i].y();
     }
     // Red-black SOR: the points of one colour do not depend on each other, so a sweep pipelines.
     for (int s = 0; s < kSweeps; ++s)
@@ -193,18 +193,19 @@ void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
             ux[i] = std::clamp(ux[i] + kOverRelaxation * (vx - ux[i]), lox[i], hix[i]);
             uy[i] = std::clamp(uy[i] + kOverRelaxation * (vy - uy[i]), loy[i], hiy[i]);
           }
-    for (size_t i = 0; i < nn; ++i) u[i] = Eigen::Vector2d(ux[i], uy[i]);
     for (int y = 1; y < n - 1; ++y)
       for (int x = 1; x < n - 1; ++x) {
         const size_t i = size_t(y) * n + x;
         if (!ok[i]) continue;
         // Off the map (a fold, a grid point no triangle covers): back to where it was.
-        if (!evaluate(Eigen::Vector2d(x, y) + u[i], &w[i])) u[i] = u0[i];
+        if (!evaluate(Eigen::Vector2d(x + ux[i], y + uy[i]), &w[i])) ux[i] = u0x[i], uy[i] = u0y[i];
       }
   }
   double gain = 0;
   for (size_t i = 0; i < nn; ++i) {
-    if (!ok[i] || u[i].isZero()) continue;
+    // A flow within rounding of zero (Eigen's isZero: every component at most 1e-12 grid units) is
+    // no move: the sample keeps its fresh value.
+    if (!ok[i] || Eigen::Vector2d(ux[i], uy[i]).isZero()) continue;
     const Eigen::Vector3d q = at3(prev.xyz, i);
     gain += (at3(img->xyz, i) - q).norm() - (w[i] - q).norm();
     for (int ch = 0; ch < 3; ++ch) img->xyz[3 * i + size_t(ch)] = float(w[i][ch]);
