@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
@@ -352,6 +353,28 @@ void expect_watertight(const TriMesh& m, int frame) {
   EXPECT_TRUE(topo.is_manifold()) << "frame " << frame;
 }
 
+// A lossless decoded frame against its input, both ways: the decoded samples lie on the input,
+// and the input is covered. Returns the four distances (of the diagonal) for reporting.
+std::array<double, 4> expect_close_to_input(const TriMesh& decoded, const TriMesh& input, int t) {
+  const auto [worst, mean] = distance_to_input(decoded, input);
+  const auto [back_worst, back_mean] = distance_to_input(input, decoded);
+  EXPECT_LT(mean, 0.002) << "frame " << t;
+  EXPECT_LT(worst, 0.01) << "frame " << t;
+  EXPECT_LT(back_mean, 0.005) << "frame " << t;
+  EXPECT_LT(back_worst, 0.03) << "frame " << t;
+  return {mean, worst, back_mean, back_worst};
+}
+
+// Tier 0 of a lossless file: every frame watertight and close to frame(t).
+void expect_lossless_frames(const std::vector<uint8_t>& bytes, int frames, TriMesh (*frame)(int)) {
+  const Decoded d = decode(bytes, 0);
+  ASSERT_EQ(d.meshes.size(), size_t(frames));
+  for (int t = 0; t < frames; ++t) {
+    expect_watertight(d.meshes[t], t);
+    expect_close_to_input(d.meshes[t], frame(t), t);
+  }
+}
+
 TEST(Encoder, EndToEndWatertightAndClose) {
   EncoderOptions o = small_options();
   o.lossless = true;
@@ -366,17 +389,12 @@ TEST(Encoder, EndToEndWatertightAndClose) {
       EXPECT_EQ(d.frames[t], uint32_t(t));
       expect_watertight(d.meshes[t], t);
       if (tier == 0 && (t == 0 || t == frames - 1)) {
-        const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
-        // Both directions: decoded samples lie on the input, and the input is covered.
-        const auto [back_worst, back_mean] = distance_to_input(synthetic_frame(t), d.meshes[t]);
+        const auto [mean, worst, back_mean, back_worst] =
+            expect_close_to_input(d.meshes[t], synthetic_frame(t), t);
         std::printf(
             "[   info   ] frame %d: decoded->input mean %.5f max %.5f, input->decoded "
             "mean %.5f max %.5f (of the diagonal)\n",
             t, mean, worst, back_mean, back_worst);
-        EXPECT_LT(mean, 0.002) << "frame " << t;
-        EXPECT_LT(worst, 0.01) << "frame " << t;
-        EXPECT_LT(back_mean, 0.005) << "frame " << t;
-        EXPECT_LT(back_worst, 0.03) << "frame " << t;
       }
     }
   }
@@ -417,17 +435,7 @@ TEST(Encoder, TrackedMeshHoldsTheMap) {
   o.threads = 2;
   for (const FrameStats& st : encode(o, 5, reordered_frame).stats) EXPECT_FALSE(st.map_held);
 
-  const Decoded d = decode(held.bytes, 0);
-  ASSERT_EQ(d.meshes.size(), size_t(frames));
-  for (int t = 0; t < frames; ++t) {
-    expect_watertight(d.meshes[t], t);
-    const auto [worst, mean] = distance_to_input(d.meshes[t], tracked_frame(t));
-    const auto [back_worst, back_mean] = distance_to_input(tracked_frame(t), d.meshes[t]);
-    EXPECT_LT(mean, 0.002) << "frame " << t;
-    EXPECT_LT(worst, 0.01) << "frame " << t;
-    EXPECT_LT(back_mean, 0.005) << "frame " << t;
-    EXPECT_LT(back_worst, 0.03) << "frame " << t;
-  }
+  expect_lossless_frames(held.bytes, frames, tracked_frame);
 }
 
 // Frames charted afresh: inside a segment each frame's samples are tracked toward the frame
@@ -464,17 +472,7 @@ TEST(Encoder, ChartedFramesAreTracked) {
   o.track_radius = EncoderOptions().track_radius;
   o.threads = 1;
   EXPECT_EQ(encode(o, frames).bytes, tracked.bytes);
-  const Decoded d = decode(tracked.bytes, 0);
-  ASSERT_EQ(d.meshes.size(), size_t(frames));
-  for (int t = 0; t < frames; ++t) {
-    expect_watertight(d.meshes[t], t);
-    const auto [worst, mean] = distance_to_input(d.meshes[t], synthetic_frame(t));
-    const auto [back_worst, back_mean] = distance_to_input(synthetic_frame(t), d.meshes[t]);
-    EXPECT_LT(mean, 0.002) << "frame " << t;
-    EXPECT_LT(worst, 0.01) << "frame " << t;
-    EXPECT_LT(back_mean, 0.005) << "frame " << t;
-    EXPECT_LT(back_worst, 0.03) << "frame " << t;
-  }
+  expect_lossless_frames(tracked.bytes, frames, synthetic_frame);
 }
 
 TEST(Encoder, LossyAndBaselineDecode) {
