@@ -28,6 +28,7 @@ if(TARGET giv_writer)
   add_executable(giv_conformance_gen make_vectors.cpp ${PROJECT_SOURCE_DIR}/libenc/src/h264_encoder.cpp)
   target_include_directories(giv_conformance_gen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_SOURCE_DIR}/libenc/src
+                             ${PROJECT_SOURCE_DIR}/libenc/include
                              ${PROJECT_SOURCE_DIR}/libdec/src)
   target_compile_options(giv_conformance_gen PRIVATE -ffp-contract=off)
   target_link_libraries(giv_conformance_gen PRIVATE giv_writer giv_dec_avcodec PkgConfig::CONF_AV)

@@ -17,3 +17,8 @@ target_link_libraries(giv_enc PUBLIC giv_writer giv_dec_static Eigen3::Eigen Pkg
   OpenMeshCore)
 target_compile_definitions(giv_enc PUBLIC _USE_MATH_DEFINES)
 add_library(giv::enc ALIAS giv_enc)
+
+# The public header must stand alone (libenc/include and Eigen only): a consumer's include path.
+add_library(giv_enc_header_check OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/public_header_check.cpp)
+target_include_directories(giv_enc_header_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(giv_enc_header_check PRIVATE Eigen3::Eigen)

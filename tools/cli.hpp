@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "../libenc/src/status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::cli {
 

@@ -10,6 +10,7 @@
 #include "../libenc/src/mesh_io.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
+#include "container_writer.hpp"
 #include "giv/encoder.hpp"
 #include "giv_file.hpp"
 

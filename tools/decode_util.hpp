@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "../libenc/src/mesh.hpp"
 #include "cli.hpp"
 #include "giv/giv_dec.h"
+#include "giv/mesh.hpp"
 #include "giv_dec_avcodec.h"
 
 namespace giv::cli {

@@ -12,7 +12,7 @@
 
 #include "cut_open.hpp"
 #include "format.h"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

@@ -13,7 +13,7 @@
 #include "cut_open.hpp"
 #include "format.h"
 #include "mesh.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

@@ -21,7 +21,7 @@
 #include "cut_graph.hpp"
 #include "mesh.hpp"
 #include "mesh_topology.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

@@ -11,7 +11,7 @@
 
 #include "cut_graph.hpp"
 #include "mesh.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <type_traits>
 #include <utility>
 
 #include "chart.hpp"
@@ -24,6 +25,7 @@
 #include "mesh_refine.hpp"
 #include "mesh_validate.hpp"
 #include "sample_tracking.hpp"
+#include "writer/container_writer.hpp"
 
 namespace giv {
 namespace {
@@ -266,8 +268,11 @@ struct Encoder::Impl {
   Status error;  // first failure (sticky)
   bool finished = false;
 
-  Impl(const EncoderOptions& o, writer::ContainerWriter::Sink sink,
-       writer::ContainerWriter::Patch patch)
+  // The public header spells the sink types out so that it needs none of the writer's headers.
+  static_assert(std::is_same_v<Encoder::Sink, writer::ContainerWriter::Sink> &&
+                std::is_same_v<Encoder::Patch, writer::ContainerWriter::Patch>);
+
+  Impl(const EncoderOptions& o, Encoder::Sink sink, Encoder::Patch patch)
       : opt(o), writer(std::move(sink), std::move(patch)) {}
 
   ~Impl() { stop_workers(); }

@@ -13,7 +13,7 @@
 #include "geodesic_integral.hpp"
 #include "mesh.hpp"
 #include "mesh_topology.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

@@ -14,7 +14,7 @@
 
 #include "mesh.hpp"
 #include "mesh_topology.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

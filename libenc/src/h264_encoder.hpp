@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

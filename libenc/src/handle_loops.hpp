@@ -11,7 +11,7 @@
 #include "geodesic.hpp"
 #include "mesh.hpp"
 #include "mesh_topology.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

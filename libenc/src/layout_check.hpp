@@ -10,7 +10,7 @@
 #include <cstdint>
 
 #include "format.h"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

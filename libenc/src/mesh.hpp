@@ -1,17 +1,10 @@
-// Indexed triangle mesh used throughout the encoder pipeline.
+// Helpers on the indexed triangle mesh (giv/mesh.hpp) used throughout the encoder pipeline.
 #ifndef GIV_ENC_MESH_HPP
 #define GIV_ENC_MESH_HPP
 
-#include <Eigen/Core>
-#include <array>
-#include <vector>
+#include "giv/mesh.hpp"
 
 namespace giv::enc {
-
-struct TriMesh {
-  std::vector<Eigen::Vector3d> V;
-  std::vector<std::array<int, 3>> F;  // counter-clockwise about the outward normal
-};
 
 // Length of the diagonal of the axis-aligned bounding box of all vertices; 0 without vertices.
 inline double bbox_diagonal(const TriMesh& m) {

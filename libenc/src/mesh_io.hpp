@@ -8,7 +8,7 @@
 #include <string>
 
 #include "mesh.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

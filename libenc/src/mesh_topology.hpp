@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "mesh.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

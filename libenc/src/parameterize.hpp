@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cut_open.hpp"
-#include "status.hpp"
+#include "giv/status.hpp"
 
 namespace giv::enc {
 

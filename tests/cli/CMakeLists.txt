@@ -22,3 +22,11 @@ if(TARGET giv_player)
                    $<TARGET_FILE:giv_player>)
   set_tests_properties(example_player PROPERTIES LABELS "cli;example" TIMEOUT 600)
 endif()
+
+# The encoder embedding example (examples/capture_encoder.cpp): frames streamed in one at a time.
+if(TARGET giv_capture_encoder)
+  add_test(NAME example_capture_encoder
+           COMMAND bash ${GIV_CLI_TEST_DIR}/capture_encoder.sh $<TARGET_FILE:giv>
+                   ${CMAKE_CURRENT_BINARY_DIR}/example_capture_encoder $<TARGET_FILE:giv_capture_encoder>)
+  set_tests_properties(example_capture_encoder PROPERTIES LABELS "cli;example" TIMEOUT 600)
+endif()

@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-// libenc's internal headers are not on consumers' include path: reach them relative to this file.
-#include "../../src/mesh.hpp"
-#include "../../src/status.hpp"
-#include "../../src/writer/container_writer.hpp"
+// Self-contained with libenc/include and Eigen's headers on the include path (checked by the
+// giv_enc_header_check target): nothing here reaches the encoder's or the decoder's sources.
+#include "mesh.hpp"
+#include "status.hpp"
 
 namespace giv {
 
@@ -155,8 +155,14 @@ struct EncoderSummary {
 
 class Encoder {
  public:
-  using Sink = writer::ContainerWriter::Sink;
-  using Patch = writer::ContainerWriter::Patch;
+  // Receives the file's bytes in order; returns false on a write error (the encoder then fails
+  // with kIoError). Never called concurrently; with threads >= 2 it may run on one of the
+  // encoder's chart threads (as `progress` does), and finish() returns after its last call. The
+  // bytes are only valid during the call.
+  using Sink = std::function<bool(const uint8_t* data, size_t size)>;
+  // Optional, for seekable outputs: overwrites `size` bytes at `offset` (already written through
+  // the sink). Used once, by finish(), to fill in the frame count when it was not known up front.
+  using Patch = std::function<bool(uint64_t offset, const uint8_t* data, size_t size)>;
 
   // Checks the options and starts the file (file header and sequence header go to sink).
   static StatusOr<std::unique_ptr<Encoder>> create(const EncoderOptions& options, Sink sink,

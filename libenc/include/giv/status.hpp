@@ -1,6 +1,6 @@
 // Encoder error model: Status / StatusOr, no exceptions across the libenc API.
-#ifndef GIV_ENC_STATUS_HPP
-#define GIV_ENC_STATUS_HPP
+#ifndef GIV_STATUS_HPP
+#define GIV_STATUS_HPP
 
 #include <string>
 #include <utility>
@@ -8,7 +8,15 @@
 
 namespace giv {
 
-enum class StatusCode { kOk, kInvalidArgument, kIoError, kBadMesh, kUnsupported, kCodecError, kInternal };
+enum class StatusCode {
+  kOk,
+  kInvalidArgument,
+  kIoError,
+  kBadMesh,
+  kUnsupported,
+  kCodecError,
+  kInternal
+};
 
 class Status {
  public:
@@ -27,7 +35,7 @@ class Status {
 template <typename T>
 class StatusOr {
  public:
-  StatusOr(Status s) : v_(std::move(s)) {}  // NOLINT: implicit by design
+  StatusOr(Status s) : v_(std::move(s)) {}     // NOLINT: implicit by design
   StatusOr(T value) : v_(std::move(value)) {}  // NOLINT
   bool is_ok() const { return std::holds_alternative<T>(v_); }
   const Status& status() const {
@@ -41,12 +49,12 @@ class StatusOr {
   std::variant<Status, T> v_;
 };
 
-#define GIV_RETURN_IF_ERROR(expr)          \
-  do {                                     \
-    ::giv::Status giv_status_ = (expr);    \
+#define GIV_RETURN_IF_ERROR(expr)                 \
+  do {                                            \
+    ::giv::Status giv_status_ = (expr);           \
     if (!giv_status_.is_ok()) return giv_status_; \
   } while (0)
 
 }  // namespace giv
 
-#endif  // GIV_ENC_STATUS_HPP
+#endif  // GIV_STATUS_HPP
