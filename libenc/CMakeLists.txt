@@ -18,7 +18,20 @@ target_link_libraries(giv_enc PUBLIC giv_writer giv_dec_static Eigen3::Eigen Pkg
 target_compile_definitions(giv_enc PUBLIC _USE_MATH_DEFINES)
 add_library(giv::enc ALIAS giv_enc)
 
-# The public header must stand alone (libenc/include and Eigen only): a consumer's include path.
-add_library(giv_enc_header_check OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/public_header_check.cpp)
-target_include_directories(giv_enc_header_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The public header must stand alone (libenc/include and Eigen only: a consumer's include path). It
+# is compiled from a copy of include/ in the build tree, so a relative path back into the sources
+# fails too.
+file(GLOB GIV_ENC_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/giv/*.hpp)
+set(GIV_ENC_HEADER_COPY ${CMAKE_CURRENT_BINARY_DIR}/public_include)
+add_custom_command(OUTPUT ${GIV_ENC_HEADER_COPY}/stamp
+                   COMMAND ${CMAKE_COMMAND} -E rm -rf ${GIV_ENC_HEADER_COPY}
+                   COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/include ${GIV_ENC_HEADER_COPY}
+                   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/public_header_check.cpp ${GIV_ENC_HEADER_COPY}/
+                   COMMAND ${CMAKE_COMMAND} -E touch ${GIV_ENC_HEADER_COPY}/stamp
+                   DEPENDS ${GIV_ENC_PUBLIC_HEADERS} ${CMAKE_CURRENT_SOURCE_DIR}/public_header_check.cpp
+                   COMMENT "Copying libenc's public headers for the stand-alone check")
+set_source_files_properties(${GIV_ENC_HEADER_COPY}/public_header_check.cpp PROPERTIES GENERATED TRUE
+                            OBJECT_DEPENDS ${GIV_ENC_HEADER_COPY}/stamp)
+add_library(giv_enc_header_check OBJECT ${GIV_ENC_HEADER_COPY}/public_header_check.cpp)
+target_include_directories(giv_enc_header_check PRIVATE ${GIV_ENC_HEADER_COPY})
 target_link_libraries(giv_enc_header_check PRIVATE Eigen3::Eigen)
