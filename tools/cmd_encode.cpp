@@ -1,6 +1,8 @@
 // giv encode: mesh frames in, a .giv file out.
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -30,9 +32,10 @@ const char kHelp[] =
     "  --tiers N,N,...        grid size of each resolution tier, largest first (default\n"
     "                         256,128,64; each 3..4096, at most 8 tiers)\n"
     "  --bits 10|8            sample bit depth of the geometry images (default 10)\n"
-    "  --qp N                 constant quantizer 0..51 (default 20)\n"
-    "  --crf N                constant rate factor 0..51 instead of --qp\n"
-    "  --bitrate KBPS         average bitrate per tier in kbit/s instead of --qp\n"
+    "  --qp N[,N...]          constant quantizer 0..51 (default 20); a list gives one per tier\n"
+    "  --crf N[,N...]         constant rate factor 0..51 instead of --qp (a list: per tier)\n"
+    "  --bitrate KBPS[,...]   average bitrate of each tier in kbit/s instead of --qp; a list\n"
+    "                         gives one per tier, largest tier first (a streaming ladder)\n"
     "  --lossless             code the geometry images bit-exactly (qp 0)\n"
     "  --gop N                frames per segment (random access interval), 1..100000 (default 30)\n"
     "  --no-temporal          fresh cut and layout every frame (no temporal coherence; baseline)\n"
@@ -102,12 +105,44 @@ int cmd_encode(int argc, char** argv) {
   if (rate_options > 1) args.usage_error("--qp, --crf and --bitrate exclude each other");
   if (rate_options && args.flag("--lossless"))
     args.usage_error("--lossless excludes --qp, --crf and --bitrate");
-  if (args.has("--qp")) o.rate = EncoderOptions::Rate::kQp;
-  o.qp = int(args.integer("--qp", 0, 51, o.qp));
-  if (args.has("--crf")) o.rate = EncoderOptions::Rate::kCrf;
-  o.crf = args.number("--crf", 0, 51, o.crf);
-  if (args.has("--bitrate")) o.rate = EncoderOptions::Rate::kBitrate;
-  o.bitrate_kbps = int(args.integer("--bitrate", 1, 10000000, o.bitrate_kbps));
+  // A rate option is one value for every tier or a comma list with one value per tier.
+  const auto per_tier = [&](const char* name, double lo, double hi, bool integral) {
+    std::vector<double> v;
+    for (const std::string& t : args.list(name)) {
+      char* end = nullptr;
+      const double x = std::strtod(t.c_str(), &end);
+      if (t.empty() || *end != '\0' || !(x >= lo && x <= hi) || (integral && x != std::floor(x))) {
+        char range[96];
+        std::snprintf(range, sizeof range, "%g..%g", lo, hi);
+        args.usage_error(std::string(name) + ": '" + t + "' is not " +
+                         (integral ? "an integer" : "a number") + " in " + range);
+      }
+      v.push_back(x);
+    }
+    if (v.size() != 1 && v.size() != o.tiers.size()) {
+      args.usage_error(std::string(name) + ": one value, or one per tier (" +
+                       std::to_string(o.tiers.size()) + " tiers), not " + std::to_string(v.size()));
+    }
+    return v;
+  };
+  if (args.has("--qp")) {
+    o.rate = EncoderOptions::Rate::kQp;
+    const std::vector<double> v = per_tier("--qp", 0, 51, true);
+    o.qp = int(v[0]);
+    if (v.size() > 1) o.tier_qp.assign(v.begin(), v.end());
+  }
+  if (args.has("--crf")) {
+    o.rate = EncoderOptions::Rate::kCrf;
+    const std::vector<double> v = per_tier("--crf", 0, 51, false);
+    o.crf = v[0];
+    if (v.size() > 1) o.tier_crf = v;
+  }
+  if (args.has("--bitrate")) {
+    o.rate = EncoderOptions::Rate::kBitrate;
+    const std::vector<double> v = per_tier("--bitrate", 1, 10000000, true);
+    o.bitrate_kbps = int(v[0]);
+    if (v.size() > 1) o.tier_bitrate_kbps.assign(v.begin(), v.end());
+  }
   o.lossless = args.flag("--lossless");
   o.gop = int(args.integer("--gop", 1, 100000, o.gop));
   o.temporal = !args.flag("--no-temporal");

@@ -811,6 +811,9 @@ struct Encoder::Impl {
         ptrs.push_back(&pi);
       }
       h.width = h.height = n;
+      if (!opt.tier_qp.empty()) h.qp = opt.tier_qp[t];
+      if (!opt.tier_crf.empty()) h.crf = opt.tier_crf[t];
+      if (!opt.tier_bitrate_kbps.empty()) h.bitrate_kbps = opt.tier_bitrate_kbps[t];
       std::vector<enc::AccessUnit> aus;
       GIV_RETURN_IF_ERROR(enc::encode_gop(h, ptrs, &aus));
       for (auto& au : aus) {
@@ -866,6 +869,19 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
       return bad("crf in [0, 51]");
     if (o.rate == EncoderOptions::Rate::kBitrate && o.bitrate_kbps <= 0) return bad("bitrate > 0");
   }
+  // Per-tier rates: one entry per tier, each checked as the single value is (also when another
+  // mode is chosen: a bad value is a caller's bug either way).
+  const auto per_tier_size_ok = [&](size_t n) { return n == 0 || n == o.tiers.size(); };
+  if (!per_tier_size_ok(o.tier_qp.size()) || !per_tier_size_ok(o.tier_crf.size()) ||
+      !per_tier_size_ok(o.tier_bitrate_kbps.size())) {
+    return bad("tier_qp, tier_crf and tier_bitrate_kbps: empty or one entry per tier");
+  }
+  for (int q : o.tier_qp)
+    if (q < 0 || q > 51) return bad("tier_qp: each in [0, 51]");
+  for (double c : o.tier_crf)
+    if (!(c >= 0 && c <= 51)) return bad("tier_crf: each in [0, 51]");
+  for (int b : o.tier_bitrate_kbps)
+    if (b <= 0) return bad("tier_bitrate_kbps: each > 0");
   if (!sink) return bad("no sink");
   {  // Fail early on an unusable x264 configuration (preset name, bit depth).
     enc::H264Options h;

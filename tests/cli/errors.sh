@@ -17,6 +17,8 @@ expect 2 "missing INPUT" -- "$GIV" encode -o x.giv
 expect 2 "unknown option '--frobnicate'" -- "$GIV" encode --frobnicate -o x.giv src
 expect 2 "--qp.*'99'" -- "$GIV" encode -o x.giv --qp 99 src
 expect 2 "--qp.*'abc'" -- "$GIV" encode -o x.giv --qp abc src
+expect 2 "--qp.*one per tier \(2 tiers\)" -- "$GIV" encode -o x.giv --tiers 64,32 --qp 20,30,40 src
+expect 2 "--bitrate.*'x'" -- "$GIV" encode -o x.giv --tiers 64,32 --bitrate 100,x src
 expect 2 "--bits.*'9'" -- "$GIV" encode -o x.giv --bits 9 src
 expect 2 "--tiers.*'abc'" -- "$GIV" encode -o x.giv --tiers 64,abc src
 expect 2 "--tiers.*'2'" -- "$GIV" encode -o x.giv --tiers 2 src

@@ -166,6 +166,47 @@ TEST(Encoder, RejectsBadOptions) {
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
   o.track_radius = 17;
   EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.track_radius = 4;
+  o.tiers = {64, 32};
+  o.tier_qp = {20, 30, 40};  // one entry per tier, or none
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.tier_qp = {20, 52};
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.tier_qp = {20, 30};
+  EXPECT_TRUE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.tier_crf = {20, std::nan("")};
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+  o.tier_crf = {};
+  o.tier_bitrate_kbps = {100, 0};
+  EXPECT_FALSE(Encoder::create(o, writer::vector_sink(&bytes)).is_ok());
+}
+
+// Per-tier rates reach each tier's x264 and only that tier's: tier streams are independent, so a
+// tier at the common value is coded exactly as without the per-tier list.
+TEST(Encoder, PerTierRates) {
+  EncoderOptions o = small_options();
+  o.qp = 20;
+  const Encoded common = encode(o, 6);
+  o.tier_qp = {20, 20};
+  EXPECT_EQ(encode(o, 6).bytes, common.bytes);
+  o.tier_qp = {20, 40};
+  const Encoded coarse_small = encode(o, 6);
+  ASSERT_EQ(coarse_small.summary.tier_bytes.size(), 2u);
+  EXPECT_EQ(coarse_small.summary.tier_bytes[0], common.summary.tier_bytes[0]);
+  EXPECT_LT(coarse_small.summary.tier_bytes[1], common.summary.tier_bytes[1] * 7 / 10);
+
+  // A bitrate ladder, and the same ladder reversed: each tier follows its own target.
+  o.tier_qp = {};
+  o.rate = EncoderOptions::Rate::kBitrate;
+  o.bitrate_kbps = 1;  // unused: the per-tier list wins
+  o.tier_bitrate_kbps = {400, 40};
+  const Encoded ladder = encode(o, 6);
+  o.tier_bitrate_kbps = {40, 400};
+  const Encoded reversed = encode(o, 6);
+  ASSERT_EQ(ladder.summary.tier_bytes.size(), 2u);
+  ASSERT_EQ(reversed.summary.tier_bytes.size(), 2u);
+  EXPECT_GT(ladder.summary.tier_bytes[0], 2 * reversed.summary.tier_bytes[0]);
+  EXPECT_LT(ladder.summary.tier_bytes[1], reversed.summary.tier_bytes[1] / 2);
 }
 
 // The option reaches x264: offsets change the bitstream, and 0 codes every macroblock at the

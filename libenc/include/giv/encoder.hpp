@@ -54,9 +54,16 @@ struct EncoderOptions {
   int bit_depth = 10;                       // 10 (yuv444p10le) or 8 (yuv444p; previews)
   enum class Rate { kQp, kCrf, kBitrate };
   Rate rate = Rate::kQp;
-  int qp = 20;            // kQp, 0..51
-  double crf = 20;        // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
-  int bitrate_kbps = 0;   // kBitrate: average bitrate per tier
+  int qp = 20;           // kQp, 0..51
+  double crf = 20;       // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
+  int bitrate_kbps = 0;  // kBitrate: average bitrate per tier
+  // One value per tier (tier order) instead of the single qp / crf / bitrate_kbps above, for the
+  // chosen rate mode: e.g. an adaptive-streaming ladder of {1500, 500, 150} kbps for tiers
+  // {256, 128, 64}, or a coarser quantizer on the small tiers. Empty = the single value for every
+  // tier; otherwise exactly one entry per tier, each in the single value's range.
+  std::vector<int> tier_qp;
+  std::vector<double> tier_crf;
+  std::vector<int> tier_bitrate_kbps;
   bool lossless = false;  // qp 0: the geometry images are coded bit-exactly
   int gop = 30;           // frames per segment (IDR in every tier at every segment start and
                           // every layout change)
