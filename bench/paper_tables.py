@@ -122,7 +122,8 @@ def main():
     ap.add_argument("--samples", type=int, default=30000)
     ap.add_argument("--table-qp", type=int, default=0,
                     help="qp of the tables (default: the lowest swept qp within 87 KB, else the largest)")
-    ap.add_argument("--every", type=int, default=5, help="distortion on frames 0, K, 2K, ...")
+    ap.add_argument("--every", type=int, default=1,
+                    help="distortion on frames 0, K, 2K, ... (default every frame, as the targets are stated)")
     args = ap.parse_args()
 
     class Ctx:
