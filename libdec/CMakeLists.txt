@@ -40,6 +40,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/givConfigVersion.cm
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/givConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/givConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/giv)
+# Relocatable: the prefix is found from the .pc file's own place, so `cmake --install --prefix P`
+# (or copying the tree) gives a working file wherever it lands.
+file(RELATIVE_PATH GIV_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+string(REGEX REPLACE "/$" "" GIV_PC_TO_PREFIX "${GIV_PC_TO_PREFIX}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/giv_dec.pc.in ${CMAKE_CURRENT_BINARY_DIR}/giv_dec.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/giv_dec.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

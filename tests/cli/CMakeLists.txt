@@ -30,3 +30,11 @@ if(TARGET giv_capture_encoder)
                    ${CMAKE_CURRENT_BINARY_DIR}/example_capture_encoder $<TARGET_FILE:giv_capture_encoder>)
   set_tests_properties(example_capture_encoder PROPERTIES LABELS "cli;example" TIMEOUT 600)
 endif()
+
+# The installed decoder package (CMake config and pkg-config) used by a project outside the tree.
+if(TARGET giv)
+  add_test(NAME cli_install
+           COMMAND bash ${GIV_CLI_TEST_DIR}/install.sh $<TARGET_FILE:giv>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_install ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_install PROPERTIES LABELS cli TIMEOUT 600)
+endif()

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The installed decoder as a player's build sees it: `cmake --install` into a prefix, then a
+# project outside the tree finds it with find_package(giv) (static library) and with pkg-config
+# (shared library), and both builds walk a file's access units.
+# Usage: install.sh GIV WORK_DIR BUILD_DIR SOURCE_DIR
+source "$(dirname "$0")/lib.sh" "$1" "$2"
+BUILD=$(realpath "$3")
+SRC=$(realpath "$4")
+cmake --install "$BUILD" --prefix "$PWD/prefix" > install.log
+[ -f prefix/include/giv/giv_dec.h ] || { echo "FAIL: giv_dec.h not installed"; exit 1; }
+"$GIV" synth -o src --frames 6 --seed 2 > /dev/null
+"$GIV" encode -o v.giv --tiers 32,16 --gop 3 src > /dev/null
+want="frames=6 tiers=2 units=6 idr=2"
+
+cmake -S "$SRC/tests/install" -B consumer -DCMAKE_PREFIX_PATH="$PWD/prefix" > consumer.log
+cmake --build consumer > consumer-build.log
+got=$(consumer/count_units v.giv)
+[ "$got" = "$want" ] || { echo "FAIL: find_package build printed '$got', want '$want'"; exit 1; }
+
+libdir=$(realpath "$(dirname "$(find prefix -name giv_dec.pc | head -1)")/..")
+export PKG_CONFIG_PATH="$libdir/pkgconfig"
+cc "$SRC/tests/install/count_units.c" -o count_pc $(pkg-config --cflags --libs giv_dec)
+export LD_LIBRARY_PATH="$libdir"
+got=$(./count_pc v.giv)
+[ "$got" = "$want" ] || { echo "FAIL: pkg-config build printed '$got', want '$want'"; exit 1; }
+expect 1 "cannot open" -- ./count_pc missing.giv
+finish
