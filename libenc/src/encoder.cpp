@@ -509,11 +509,22 @@ struct Encoder::Impl {
         int(seg_images.size()) >= opt.gop || !same_layout(chart->layout, seg_layout))
       return;
     const enc::FrameMap& m = *chart->map;
-    for (size_t t = 0; t < chart->images.size() && t < m.uv.size(); ++t) {
+    // Smallest tier first: each larger tier starts from the flow of the one before (the same
+    // parameter domain on a finer grid) and needs fewer sweeps (sample_tracking.cpp).
+    const size_t tiers = std::min(chart->images.size(), m.uv.size());
+    std::vector<size_t> order(tiers);
+    for (size_t t = 0; t < tiers; ++t) order[t] = t;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return chart->images[a].n < chart->images[b].n; });
+    enc::TrackFlow flow;
+    for (size_t t : order) {
       enc::TrackStats ts;
       // The slide is about proportional to the grid size: the radius is given for a 128 grid.
       const double radius = opt.track_radius * (chart->images[t].n - 1) / 127.0;
-      enc::track_samples(m.cut_mesh, m.uv[t], seg_images.back()[t], radius, &chart->images[t], &ts);
+      enc::TrackFlow next;
+      enc::track_samples(m.cut_mesh, m.uv[t], seg_images.back()[t], radius, &chart->images[t], &ts,
+                         flow.n > 0 ? &flow : nullptr, &next);
+      flow = std::move(next);
       job->stats.samples_tracked += ts.moved;
     }
   }

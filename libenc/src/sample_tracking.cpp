@@ -18,6 +18,12 @@ namespace {
 // larger (samba-fixed1000, Gauss-Seidel: 2 x 20 151,614 B, 3 x 20 148,781, 1 x 60 149,824).
 constexpr int kRelinearizations = 3;
 constexpr int kSweeps = 60;
+// A flow seeded from a smaller tier's is already near its optimum: one step of 30 sweeps.
+// samba-fixed1000, tiers 256,128,64, qp 30 (bytes / mean Hausdorff at 256 / at 64): unseeded 3 x 60
+// 540,047 / 0.01027 / 0.0209; seeded 1 x 30 541,506 / 0.01024 / 0.0207; 2 x 20 540,466 / 0.01032 /
+// 0.0206; 1 x 15 544,360 / 0.01039 / 0.0210. Encoding 51.6 -> 44.6 s of CPU (untracked: 39.5).
+constexpr int kSeededRelinearizations = 1;
+constexpr int kSeededSweeps = 30;
 constexpr double kOverRelaxation = 1.8;
 constexpr double kSmoothness = 20;
 
@@ -110,8 +116,8 @@ class TriangleGrid {
 }  // namespace
 
 void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
-                   const GeometryImage& prev, double radius, GeometryImage* img,
-                   TrackStats* stats) {
+                   const GeometryImage& prev, double radius, GeometryImage* img, TrackStats* stats,
+                   const TrackFlow* init, TrackFlow* out) {
   *stats = TrackStats();
   const int n = img->n;
   if (prev.n != n || prev.xyz.size() != img->xyz.size() || n < 3 || !(radius > 0)) return;
@@ -169,7 +175,34 @@ void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
       inv[i] = (jtj + 4 * alpha * Eigen::Matrix2d::Identity()).inverse();
       k00[i] = alpha * inv[i](0, 0), k01[i] = alpha * inv[i](0, 1), k11[i] = alpha * inv[i](1, 1);
     }
-  for (int o = 0; o < kRelinearizations; ++o) {
+  const bool seeded = init && init->n >= 2 && init->ux.size() == size_t(init->n) * init->n &&
+                      init->uy.size() == init->ux.size();
+  if (seeded) {
+    // Bilinear resampling of the other grid's flow, scaled to this grid's units; a point whose
+    // seeded position is off the map starts at zero.
+    const int m = init->n;
+    const double s = double(m - 1) / (n - 1), k = double(n - 1) / (m - 1);
+    for (int y = 1; y < n - 1; ++y)
+      for (int x = 1; x < n - 1; ++x) {
+        const size_t i = size_t(y) * n + x;
+        if (!ok[i]) continue;
+        const double cx0 = x * s, cy0 = y * s;
+        const int x0 = std::min(int(cx0), m - 2), y0 = std::min(int(cy0), m - 2);
+        const double fx = cx0 - x0, fy = cy0 - y0;
+        auto bil = [&](const std::vector<double>& v) {
+          const size_t j = size_t(y0) * m + x0;
+          return (1 - fy) * ((1 - fx) * v[j] + fx * v[j + 1]) +
+                 fy * ((1 - fx) * v[j + size_t(m)] + fx * v[j + size_t(m) + 1]);
+        };
+        const double vx = std::clamp(k * bil(init->ux), lox[i], hix[i]);
+        const double vy = std::clamp(k * bil(init->uy), loy[i], hiy[i]);
+        Eigen::Vector3d p;
+        if (evaluate(Eigen::Vector2d(x + vx, y + vy), &p)) ux[i] = vx, uy[i] = vy, w[i] = p;
+      }
+  }
+  const int relin = seeded ? kSeededRelinearizations : kRelinearizations;
+  const int sweeps = seeded ? kSeededSweeps : kSweeps;
+  for (int o = 0; o < relin; ++o) {
     // Linearized at the current flow u0, per point: |r + J (u - u0)|^2 + alpha * sum over the 4
     // neighbours of |u - u_nb|^2.
     u0x = ux, u0y = uy;
@@ -181,7 +214,7 @@ void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
       cx[i] = c.x(), cy[i] = c.y();
     }
     // Red-black SOR: the points of one colour do not depend on each other, so a sweep pipelines.
-    for (int s = 0; s < kSweeps; ++s)
+    for (int s = 0; s < sweeps; ++s)
       for (int colour = 0; colour < 2; ++colour)
         for (int y = 1; y < n - 1; ++y)
           for (int x = 1 + ((y + colour + 1) & 1); x < n - 1; x += 2) {
@@ -200,6 +233,11 @@ void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
         // Off the map (a fold, a grid point no triangle covers): back to where it was.
         if (!evaluate(Eigen::Vector2d(x + ux[i], y + uy[i]), &w[i])) ux[i] = u0x[i], uy[i] = u0y[i];
       }
+  }
+  if (out) {
+    out->n = n;
+    out->ux = ux;
+    out->uy = uy;
   }
   double gain = 0;
   for (size_t i = 0; i < nn; ++i) {

@@ -28,8 +28,19 @@ struct TrackStats {
 // kept within `radius` grid units of g per axis and inside the square. Samples on the square's
 // border (the cut, written to both mates) are not touched; a point the map does not cover (a
 // fold) keeps its last position.
+// The flow per grid point (row-major, grid units of an n x n grid).
+struct TrackFlow {
+  int n = 0;
+  std::vector<double> ux, uy;
+};
+
+// `init`: the flow of the same frame on another grid of the same parameter domain (a smaller
+// tier), resampled and scaled to this grid as the starting point; the solve is then one short
+// Gauss-Newton step instead of three. Ignored unless it is a whole n' x n' flow (n' >= 2).
+// `out` (optional) receives the final flow.
 void track_samples(const CutMesh& cm, const std::vector<Eigen::Vector2d>& uv,
-                   const GeometryImage& prev, double radius, GeometryImage* img, TrackStats* stats);
+                   const GeometryImage& prev, double radius, GeometryImage* img, TrackStats* stats,
+                   const TrackFlow* init = nullptr, TrackFlow* out = nullptr);
 
 }  // namespace giv::enc
 

@@ -85,6 +85,60 @@ TEST(SampleTracking, FollowsASmoothSlideOnAPlane) {
   EXPECT_LT(after, 0.3 * before) << after << " vs " << before;
 }
 
+// The same slide of the parameter domain on a 65 and a 129 grid (in grid units it doubles).
+Eigen::Vector2d domain_bump(double x, double y, int n) {
+  return bump(x, y, n) * ((n - 1) / 64.0);
+}
+
+// Squared distance of img's interior samples to prev's.
+double distance2(const GeometryImage& img, const GeometryImage& prev) {
+  double d = 0;
+  for (size_t i = 0; i < img.xyz.size(); ++i) d += std::pow(double(img.xyz[i]) - prev.xyz[i], 2);
+  return d;
+}
+
+// A larger tier seeded with a smaller tier's flow does as well with its short solve as the full
+// solve from zero, and better than the short solve from zero; a flow that is not a whole grid is
+// ignored.
+TEST(SampleTracking, SeededFromASmallerTier) {
+  CutMesh cm_small, cm_large;
+  std::vector<Eigen::Vector2d> uv_small, uv_large;
+  flat_disk(9, 65, &cm_small, &uv_small);
+  flat_disk(9, 129, &cm_large, &uv_large);
+  GeometryImage small = grid_image(65, no_offset);
+  TrackStats ts;
+  TrackFlow flow;
+  track_samples(cm_small, uv_small, grid_image(65, domain_bump), 4.0, &small, &ts, nullptr, &flow);
+  ASSERT_EQ(flow.n, 65);
+  ASSERT_EQ(flow.ux.size(), 65u * 65u);
+  ASSERT_EQ(flow.uy.size(), 65u * 65u);
+
+  const GeometryImage prev = grid_image(129, domain_bump);
+  const GeometryImage fresh = grid_image(129, no_offset);
+  GeometryImage full = fresh, seeded = fresh, bad_seed = fresh;
+  track_samples(cm_large, uv_large, prev, 8.0, &full, &ts);
+  TrackFlow out;
+  track_samples(cm_large, uv_large, prev, 8.0, &seeded, &ts, &flow, &out);
+  EXPECT_EQ(out.n, 129);
+  const double before = distance2(fresh, prev);
+  EXPECT_LT(distance2(full, prev), 0.3 * before);
+  // Measured: 86.6 against 86.0 (a seed not scaled to the grid: 89.8; a zero seed: 93.1).
+  EXPECT_LT(distance2(seeded, prev), 1.02 * distance2(full, prev))
+      << distance2(seeded, prev) << " vs " << distance2(full, prev);
+
+  // The short solve alone (a zero seed) does not get there: the seed carries the flow.
+  TrackFlow zero = flow;
+  std::fill(zero.ux.begin(), zero.ux.end(), 0.0);
+  std::fill(zero.uy.begin(), zero.uy.end(), 0.0);
+  GeometryImage from_zero = fresh;
+  track_samples(cm_large, uv_large, prev, 8.0, &from_zero, &ts, &zero);
+  EXPECT_GT(distance2(from_zero, prev), 1.05 * distance2(seeded, prev));
+  TrackFlow partial = flow;
+  partial.uy.pop_back();
+  track_samples(cm_large, uv_large, prev, 8.0, &bad_seed, &ts, &partial);
+  EXPECT_EQ(bad_seed.xyz, full.xyz);
+}
+
 TEST(SampleTracking, SlideBeyondTheWindowIsClamped) {
   const int n = 17;
   CutMesh cm;
