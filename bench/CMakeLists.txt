@@ -26,3 +26,11 @@ if(TARGET giv_enc AND TARGET giv_dec_avcodec)
   add_executable(giv-bench giv_bench_tool.cpp)
   target_link_libraries(giv-bench PRIVATE giv_enc giv_dec_avcodec giv_metrics)
 endif()
+
+# A mistyped option must stop the measurement, not run it with the defaults.
+if(TARGET giv-bench AND GIV_BUILD_TESTS)
+  add_test(NAME bench_tool_refuses_unknown_options
+           COMMAND giv-bench encode ${CMAKE_CURRENT_SOURCE_DIR} unused.giv --qp 30 --gopp 3)
+  set_tests_properties(bench_tool_refuses_unknown_options PROPERTIES LABELS cli
+                       PASS_REGULAR_EXPRESSION "unknown option or missing value: '--gopp'")
+endif()

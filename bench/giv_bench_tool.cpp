@@ -1,6 +1,9 @@
 // giv-bench: measurements the benchmark scripts need from inside the process, as JSON.
-//   giv-bench encode DIR OUT.giv [--tiers 128] [--qp N] [--bits 8|10] [--frames N]
+//   giv-bench encode DIR OUT.giv [--tiers 128] [--qp N] [--bits 8|10] [--frames N] [--gop N]
 //                    [--no-temporal] [--largest-component] [--threads N] [--preset P]
+//                    [--no-hold-map] [--track-radius R] [--refine N] [--stretch-iterations N]
+//                    [--fresh-cut-stretch S] [--fresh-cut-flips N]
+//       Unknown options are refused (exit 2).
 //       Encodes through giv::Encoder and reports bytes, wall seconds, frames/s and the per-frame
 //       temporal MSE between consecutive tier-0 geometry images (8-bit pixel units, FrameStats).
 //   giv-bench decode FILE.giv [--tier T] [--repeat R]
@@ -12,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <string>
@@ -41,8 +45,33 @@ bool flag(int argc, char** argv, const char* name) {
   return false;
 }
 
+// Every argument from argv[first] on must be a known option (valued ones take the next argument):
+// a mistyped option must not silently measure the defaults.
+bool options_known(int argc, char** argv, int first, std::initializer_list<const char*> valued,
+                   std::initializer_list<const char*> flags) {
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    bool known = false;
+    for (const char* v : valued)
+      if (a == v && i + 1 < argc) known = true, ++i;
+    for (const char* f : flags) known |= a == f;
+    if (!known) {
+      std::fprintf(stderr, "giv-bench %s: unknown option or missing value: '%s'\n", argv[1],
+                   a.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
 int cmd_encode(int argc, char** argv) {
   if (argc < 4) return 2;
+  if (!options_known(argc, argv, 4,
+                     {"--frames", "--tiers", "--qp", "--bits", "--threads", "--preset", "--gop",
+                      "--fresh-cut-stretch", "--fresh-cut-flips", "--stretch-iterations",
+                      "--track-radius", "--refine"},
+                     {"--no-temporal", "--largest-component", "--no-hold-map"}))
+    return 2;
   const std::string dir = argv[2], out = argv[3];
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir))
@@ -62,6 +91,7 @@ int cmd_encode(int argc, char** argv) {
     p = c + 1;
   }
   o.qp = std::atoi(arg(argc, argv, "--qp", "20"));
+  o.gop = std::atoi(arg(argc, argv, "--gop", std::to_string(o.gop).c_str()));
   o.bit_depth = std::atoi(arg(argc, argv, "--bits", "10"));
   o.temporal = !flag(argc, argv, "--no-temporal");
   o.largest_component = flag(argc, argv, "--largest-component");
@@ -177,6 +207,7 @@ int cmd_encode(int argc, char** argv) {
 
 int cmd_decode(int argc, char** argv) {
   if (argc < 3) return 2;
+  if (!options_known(argc, argv, 3, {"--tier", "--repeat"}, {})) return 2;
   std::ifstream in(argv[2], std::ios::binary);
   std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const uint32_t tier = static_cast<uint32_t>(std::atoi(arg(argc, argv, "--tier", "0")));
