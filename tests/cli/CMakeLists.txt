@@ -31,10 +31,12 @@ if(TARGET giv_capture_encoder)
   set_tests_properties(example_capture_encoder PROPERTIES LABELS "cli;example" TIMEOUT 600)
 endif()
 
-# The installed decoder package (CMake config and pkg-config) used by a project outside the tree.
+# The installed package (CMake config with the enc component, and pkg-config) used by a project
+# outside the tree.
 if(TARGET giv)
   add_test(NAME cli_install
            COMMAND bash ${GIV_CLI_TEST_DIR}/install.sh $<TARGET_FILE:giv>
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli_install ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_install ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   $<$<TARGET_EXISTS:giv_enc>:${PROJECT_SOURCE_DIR}/examples/capture_encoder.cpp>)
   set_tests_properties(cli_install PROPERTIES LABELS cli TIMEOUT 600)
 endif()

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# The installed decoder as a player's build sees it: `cmake --install` into a prefix, then a
-# project outside the tree finds it with find_package(giv) (static library) and with pkg-config
-# (shared library), and both builds walk a file's access units.
-# Usage: install.sh GIV WORK_DIR BUILD_DIR SOURCE_DIR
+# The installed package as a player's or a capture pipeline's build sees it: `cmake --install` into
+# a prefix, then a project outside the tree finds the decoder with find_package(giv) (static
+# library) and with pkg-config (shared library), both builds walk a file's access units, and the
+# encoder component (find_package(giv COMPONENTS enc)) builds the capture example.
+# Usage: install.sh GIV WORK_DIR BUILD_DIR SOURCE_DIR [CAPTURE_ENCODER_SOURCE]
 source "$(dirname "$0")/lib.sh" "$1" "$2"
 BUILD=$(realpath "$3")
 SRC=$(realpath "$4")
+CAPTURE_ENCODER=${5:-}
 cmake --install "$BUILD" --prefix "$PWD/prefix" > install.log
 [ -f prefix/include/giv/giv_dec.h ] || { echo "FAIL: giv_dec.h not installed"; exit 1; }
 "$GIV" synth -o src --frames 6 --seed 2 > /dev/null
@@ -24,4 +26,18 @@ export LD_LIBRARY_PATH="$libdir"
 got=$(./count_pc v.giv)
 [ "$got" = "$want" ] || { echo "FAIL: pkg-config build printed '$got', want '$want'"; exit 1; }
 expect 1 "cannot open" -- ./count_pc missing.giv
+
+# The encoder component, when it was built: the capture example linked against the installed
+# giv::enc writes a file that the installed decoder walks.
+if [ -n "${CAPTURE_ENCODER:-}" ]; then
+  unset LD_LIBRARY_PATH
+  cmake -S "$SRC/tests/install" -B consumer-enc -DCMAKE_PREFIX_PATH="$PWD/prefix" \
+    -DCAPTURE_ENCODER="$CAPTURE_ENCODER" > consumer-enc.log
+  cmake --build consumer-enc > consumer-enc-build.log
+  consumer-enc/capture_encoder cap.giv --frames 5 > cap.txt
+  got=$(consumer-enc/count_units cap.giv)
+  # (an IDR at every segment start: the capture's feature count changes, so 1 or more)
+  [[ "$got" == "frames=5 tiers=2 units=5 idr="[1-5] ]] ||
+    { echo "FAIL: installed encoder's file: '$got'"; exit 1; }
+fi
 finish

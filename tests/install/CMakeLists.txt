@@ -1,7 +1,15 @@
-# A project outside the tree using the installed decoder package (tests/cli/install.sh).
+# A project outside the tree using the installed package (tests/cli/install.sh): the decoder, and
+# with -DCAPTURE_ENCODER=path/to/examples/capture_encoder.cpp the encoder component too.
 cmake_minimum_required(VERSION 3.16)
 project(giv_install_consumer C CXX)
-find_package(giv REQUIRED)
+set(CMAKE_CXX_STANDARD 17)
+if(CAPTURE_ENCODER)
+  find_package(giv REQUIRED COMPONENTS enc)
+  add_executable(capture_encoder ${CAPTURE_ENCODER})
+  target_link_libraries(capture_encoder PRIVATE giv::enc)
+else()
+  find_package(giv REQUIRED)
+endif()
 add_executable(count_units count_units.c)
 target_link_libraries(count_units PRIVATE giv::dec)
 set_target_properties(count_units PROPERTIES LINKER_LANGUAGE CXX)  # libgiv_dec.a is C++ inside
