@@ -11,6 +11,7 @@ extern "C" {
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace giv::enc {
 namespace {
@@ -206,7 +207,16 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
     std::snprintf(buf, sizeof buf, "%.3f", o.crf);
     GIV_RETURN_IF_ERROR(set("crf", buf));
   } else {
+    // Average bitrate with a VBV of that rate and one second of buffer, as streaming ladders are
+    // specified. Plain 1-pass ABR starts far below its target and every segment is a fresh x264
+    // session, so it never converges: Samba, 128 tier, 200 kbit/s (833 B per frame at 30 frames/s)
+    // gave 327 B per frame in 30-frame segments, 626 B in one 175-frame segment; with the VBV, 834.
     c->bit_rate = int64_t(o.bitrate_kbps) * 1000;
+    c->rc_max_rate = c->bit_rate;
+    double seconds = 1;
+    if (o.vbv_frames > 0) seconds = std::min(1.0, double(o.vbv_frames) * o.fps_den / o.fps_num);
+    c->rc_buffer_size = int(std::clamp<double>(double(c->bit_rate) * seconds, 1.0,
+                                               double(std::numeric_limits<int>::max())));
   }
   // scenecut off: no spontaneous I/IDR inside a segment; sliced threads off for determinism.
   GIV_RETURN_IF_ERROR(set("x264-params", ("scenecut=0:sliced-threads=0:log=-1" + extra).c_str()));
@@ -294,7 +304,9 @@ Status encode_gop(const H264Options& options, const std::vector<const PlanarImag
                   std::vector<AccessUnit>* out) {
   out->clear();
   if (images.empty()) return Status::ok();
-  auto enc = H264Encoder::create(options);
+  H264Options o = options;
+  if (o.vbv_frames == 0) o.vbv_frames = int(std::min<size_t>(images.size(), 1 << 20));
+  auto enc = H264Encoder::create(o);
   if (!enc.is_ok()) return enc.status();
   for (size_t i = 0; i < images.size(); ++i) {
     GIV_RETURN_IF_ERROR(enc.value()->encode(*images[i], i == 0, out));

@@ -21,9 +21,13 @@ struct H264Options {
   int bit_depth = 10;         // 10: AV_PIX_FMT_YUV444P10LE, 8: AV_PIX_FMT_YUV444P
   enum class Rate { kQp, kCrf, kBitrate };
   Rate rate = Rate::kQp;
-  int qp = 20;            // kQp: 0..51 (0 = lossless)
-  double crf = 20;        // kCrf; note crf 0 is NOT lossless at 10 bits
-  int bitrate_kbps = 0;   // kBitrate (average bitrate)
+  int qp = 20;           // kQp: 0..51 (0 = lossless)
+  double crf = 20;       // kCrf; note crf 0 is NOT lossless at 10 bits
+  int bitrate_kbps = 0;  // kBitrate (average bitrate, capped by a VBV of the same rate)
+  // kBitrate: the VBV buffer holds this many frames' worth of the rate, at most one second's
+  // (0 = one second). encode_gop sets the GOP's length: a segment shorter than the buffer could
+  // otherwise spend the initially full buffer on its few frames.
+  int vbv_frames = 0;
   bool lossless = false;  // overrides rate: qp 0
   std::string preset = "medium";
   int fps_num = 30, fps_den = 1;

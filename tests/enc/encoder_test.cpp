@@ -207,6 +207,11 @@ TEST(Encoder, PerTierRates) {
   ASSERT_EQ(reversed.summary.tier_bytes.size(), 2u);
   EXPECT_GT(ladder.summary.tier_bytes[0], 2 * reversed.summary.tier_bytes[0]);
   EXPECT_LT(ladder.summary.tier_bytes[1], reversed.summary.tier_bytes[1] / 2);
+  // The rate is met, not just ordered: 400 kbit/s at 30 frames/s is 1,667 B per frame. Plain ABR
+  // in these 4-frame segments spent about a third of it.
+  const double per_frame = double(ladder.summary.tier_bytes[0]) / 6;
+  EXPECT_GT(per_frame, 0.6 * 400000 / 8 / 30);
+  EXPECT_LT(per_frame, 1.5 * 400000 / 8 / 30);
 }
 
 // The option reaches x264: offsets change the bitstream, and 0 codes every macroblock at the

@@ -54,9 +54,12 @@ struct EncoderOptions {
   int bit_depth = 10;                       // 10 (yuv444p10le) or 8 (yuv444p; previews)
   enum class Rate { kQp, kCrf, kBitrate };
   Rate rate = Rate::kQp;
-  int qp = 20;           // kQp, 0..51
-  double crf = 20;       // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
-  int bitrate_kbps = 0;  // kBitrate: average bitrate per tier
+  int qp = 20;      // kQp, 0..51
+  double crf = 20;  // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
+  // kBitrate: average bitrate of each tier in kbit/s, with a VBV of that rate whose buffer holds a
+  // segment's worth (at most one second), as streaming ladders are specified. Samba, 256,128,64 at
+  // 600,200,60 kbit/s: 2,394 / 839 / 290 B per frame against 2,500 / 833 / 250.
+  int bitrate_kbps = 0;
   // One value per tier (tier order) instead of the single qp / crf / bitrate_kbps above, for the
   // chosen rate mode: e.g. an adaptive-streaming ladder of {1500, 500, 150} kbps for tiers
   // {256, 128, 64}, or a coarser quantizer on the small tiers. Empty = the single value for every
