@@ -54,8 +54,11 @@ struct EncoderOptions {
   int bit_depth = 10;                       // 10 (yuv444p10le) or 8 (yuv444p; previews)
   enum class Rate { kQp, kCrf, kBitrate };
   Rate rate = Rate::kQp;
-  int qp = 20;      // kQp, 0..51
-  double crf = 20;  // kCrf (crf 0 is not lossless at 10 bits: use `lossless`)
+  int qp = 20;  // kQp, 0..51
+  // kCrf: x264's rate factor, which x264 states in its 8-bit scale while qp is the bit depth's own
+  // quantizer: at 10 bits crf N aims at about the quality of qp N + 12 (crf 0 is not lossless at 10
+  // bits: use `lossless`).
+  double crf = 20;
   // kBitrate: average bitrate of each tier in kbit/s, with a VBV of that rate whose buffer holds a
   // segment's worth (at most one second), as streaming ladders are specified. Samba, 256,128,64 at
   // 600,200,60 kbit/s: 2,394 / 839 / 290 B per frame against 2,500 / 833 / 250.
