@@ -139,17 +139,24 @@ long long Args::integer(const std::string& name, long long lo, long long hi,
   }
 }
 
-double Args::number(const std::string& name, double lo, double hi, double fallback) const {
-  if (!has(name)) return fallback;
-  const std::string text = str(name);
+double parse_number(const std::string& text, double lo, double hi, const std::string& what) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
     char range[96];
     std::snprintf(range, sizeof range, "%g..%g", lo, hi);
-    usage_error(name + ": '" + text + "' is not a number in " + range);
+    fail(kExitUsage, what + ": '" + text + "' is not a number in " + range);
   }
   return v;
+}
+
+double Args::number(const std::string& name, double lo, double hi, double fallback) const {
+  if (!has(name)) return fallback;
+  try {
+    return parse_number(str(name), lo, hi, name);
+  } catch (const Failure& f) {
+    usage_error(f.message);
+  }
 }
 
 std::vector<std::string> Args::list(const std::string& name) const {

@@ -73,6 +73,7 @@ class Args {
 
 long long parse_integer(const std::string& text, long long lo, long long hi,
                         const std::string& what);
+double parse_number(const std::string& text, double lo, double hi, const std::string& what);
 
 // Expands INPUT arguments: a file is taken as is, a directory gives its mesh files, a pattern with
 // * ? [ gives its matches. Each directory/pattern is sorted in natural order (frame2 before

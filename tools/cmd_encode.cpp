@@ -1,8 +1,6 @@
 // giv encode: mesh frames in, a .giv file out.
 #include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -110,15 +108,13 @@ int cmd_encode(int argc, char** argv) {
   const auto per_tier = [&](const char* name, double lo, double hi, bool integral) {
     std::vector<double> v;
     for (const std::string& t : args.list(name)) {
-      char* end = nullptr;
-      const double x = std::strtod(t.c_str(), &end);
-      if (t.empty() || *end != '\0' || !(x >= lo && x <= hi) || (integral && x != std::floor(x))) {
-        char range[96];
-        std::snprintf(range, sizeof range, "%g..%g", lo, hi);
-        args.usage_error(std::string(name) + ": '" + t + "' is not " +
-                         (integral ? "an integer" : "a number") + " in " + range);
+      try {
+        v.push_back(integral ? double(parse_integer(t, static_cast<long long>(lo),
+                                                    static_cast<long long>(hi), name))
+                             : parse_number(t, lo, hi, name));
+      } catch (const Failure& f) {
+        args.usage_error(f.message);
       }
-      v.push_back(x);
     }
     if (v.size() != 1 && v.size() != o.tiers.size()) {
       args.usage_error(std::string(name) + ": one value, or one per tier (" +
