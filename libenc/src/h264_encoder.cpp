@@ -207,10 +207,11 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
     std::snprintf(buf, sizeof buf, "%.3f", o.crf);
     GIV_RETURN_IF_ERROR(set("crf", buf));
   } else {
-    // Average bitrate with a VBV of that rate and one second of buffer, as streaming ladders are
-    // specified. Plain 1-pass ABR starts far below its target and every segment is a fresh x264
-    // session, so it never converges: Samba, 128 tier, 200 kbit/s (833 B per frame at 30 frames/s)
-    // gave 327 B per frame in 30-frame segments, 626 B in one 175-frame segment; with the VBV, 834.
+    // Average bitrate with a VBV of that rate and a buffer of vbv_frames (at most one second), as
+    // streaming ladders are specified. Plain 1-pass ABR starts far below its target and every
+    // segment is a fresh x264 session, so it never converges: Samba, 128 tier, 200 kbit/s (833 B
+    // per frame at 30 frames/s) gave 327 B per frame in 30-frame segments, 626 B in one 175-frame
+    // segment; with the VBV, 834.
     c->bit_rate = int64_t(o.bitrate_kbps) * 1000;
     c->rc_max_rate = c->bit_rate;
     double seconds = 1;

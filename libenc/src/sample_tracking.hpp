@@ -21,6 +21,12 @@ struct TrackStats {
       0;  // mean over moved samples of how much nearer their previous sample they are
 };
 
+// The flow per grid point (row-major, grid units of an n x n grid).
+struct TrackFlow {
+  int n = 0;
+  std::vector<double> ux, uy;
+};
+
 // Warps the interior samples of `img` (resampled from the cut mesh `cm` at parameter positions
 // `uv`, in grid units) toward the samples of `prev` (the same tier of the frame before, same grid
 // size): the flow minimizes sum |S(g + u(g)) - prev(g)|^2 + alpha |grad u|^2 (S: the surface over
@@ -28,12 +34,6 @@ struct TrackStats {
 // kept within `radius` grid units of g per axis and inside the square. Samples on the square's
 // border (the cut, written to both mates) are not touched; a point the map does not cover (a
 // fold) keeps its last position.
-// The flow per grid point (row-major, grid units of an n x n grid).
-struct TrackFlow {
-  int n = 0;
-  std::vector<double> ux, uy;
-};
-
 // `init`: the flow of the same frame on another grid of the same parameter domain (a smaller
 // tier), resampled and scaled to this grid as the starting point; the solve is then one short
 // Gauss-Newton step instead of three. Ignored unless it is a whole n' x n' flow (n' >= 2).
