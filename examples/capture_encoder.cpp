@@ -53,9 +53,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   int frames = 60, qp = 24;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--qp")) qp = std::atoi(argv[i + 1]);
+  for (int i = 2; i < argc; i += 2) {
+    const bool has_value = i + 1 < argc;
+    if (has_value && !std::strcmp(argv[i], "--frames")) {
+      frames = std::atoi(argv[i + 1]);
+    } else if (has_value && !std::strcmp(argv[i], "--qp")) {
+      qp = std::atoi(argv[i + 1]);
+    } else {
+      std::fprintf(stderr, "%s: unknown option or missing value: '%s'\n", argv[0], argv[i]);
+      return 2;
+    }
   }
   FILE* out = std::fopen(argv[1], "wb");
   if (!out) {

@@ -14,4 +14,5 @@ grep -q "cap.giv: 12 frames" enc.txt || { echo "FAIL: example reported: $(tail -
 "$GIV" verify cap.giv
 "$GIV" info cap.giv | grep -q "12 frames" || { echo "FAIL: info"; exit 1; }
 expect 1 "cannot open" -- "$ENC" missing-dir/cap.giv
+expect 2 "unknown option" -- "$ENC" x.giv --frame 3
 finish
