@@ -40,3 +40,19 @@ if(TARGET giv_writer)
                    -P ${GIV_CONF_DIR}/compare_regen.cmake)
   set_tests_properties(conformance_recipes_unchanged PROPERTIES LABELS conformance TIMEOUT 600)
 endif()
+
+# The OpenH264 path (Debian: libopenh264-dev): an independent H.264 decoder, the one closest to
+# what hardware and browsers take, decodes every luma-tiles tier of the vectors to the same planes
+# and meshes as libavcodec.
+pkg_check_modules(OPENH264 IMPORTED_TARGET openh264)
+if(OPENH264_FOUND)
+  add_executable(giv_openh264_decode openh264_decoder.cpp)
+  target_include_directories(giv_openh264_decode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(giv_openh264_decode PRIVATE giv_dec_static PkgConfig::OPENH264)
+  add_test(NAME conformance_vectors_openh264
+           COMMAND giv_conformance --vectors ${GIV_CONF_DIR}/vectors
+                   --decoder $<TARGET_FILE:giv_openh264_decode> --picture-layout 1)
+  set_tests_properties(conformance_vectors_openh264 PROPERTIES LABELS conformance TIMEOUT 300)
+else()
+  message(STATUS "conformance: OpenH264 cross-check skipped (libopenh264-dev not found)")
+endif()

@@ -40,6 +40,7 @@ enum class LayoutKind { kMeridian, kFourFold, kTorus, kDisc };
 struct TierSpec {
   uint16_t n;
   uint8_t bits;
+  bool tiles = false;  // picture_layout 1: 8-bit 4:2:0 High profile, X, Y, Z as luma tiles
 };
 struct SegmentSpec {
   uint32_t frames;
@@ -54,6 +55,10 @@ struct Recipe {
   int qp = 24;
   bool lossless = false;
   bool live = false;  // frame_count unknown in SEQH, no INDX/TAIL
+  int b_frames = 0;
+  // must_reject only (no test.json): the luma tiles' H.264 pictures are coded for this grid size
+  // instead of the tier's (a picture of the wrong tile geometry).
+  uint16_t tiles_coded_n = 0;
 };
 
 const double kPi = 3.14159265358979323846;
@@ -121,7 +126,8 @@ fmt::Layout make_layout(LayoutKind k, uint32_t id, const std::vector<TierSpec>& 
 
 struct Frame {  // one frame of one tier: source and decoded planes
   giv::enc::PlanarImage source;
-  std::vector<uint32_t> decoded[3];
+  std::vector<uint32_t> decoded[3];  // N x N coordinate images (luma tiles: cut out of the luma)
+  std::string picture_md5[3];        // luma tiles: MD5 of the decoded Y, Cb, Cr planes as output
 };
 
 std::string json_str(const std::string& s) {
@@ -169,13 +175,37 @@ bool write_text(const fs::path& p, const std::string& s) {
 
 // Decodes one tier's access units with libavcodec; fills decoded planes per frame.
 bool decode_tier(const std::vector<std::vector<uint8_t>>& aus, const std::vector<uint32_t>& frames,
-                 uint8_t bits, uint16_t n, std::map<uint32_t, Frame>* out) {
+                 uint8_t bits, uint16_t n, bool tiles, std::map<uint32_t, Frame>* out) {
   giv_avc_decoder* d = nullptr;
   if (giv_avc_create(1, &d) != GIV_OK) return false;
   size_t got = 0;
+  bool ok = true;
   auto take = [&](giv_status st, const giv_picture& pic, uint32_t frame) {
     if (st != GIV_OK) return;
     Frame& f = (*out)[frame];
+    if (tiles) {
+      // spec/video.md, written out here independently of format.h: P = 16 * ceil(N / 16), the
+      // picture is 3P x P, coordinate c of sample (x, y) is luma (c * P + x, y).
+      const uint32_t p = (n + 15u) / 16u * 16u;
+      if (pic.width != 3 * p || pic.height != p || pic.bit_depth != 8) {
+        ok = false;
+        return;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t w = c ? (pic.width + 1) / 2 : pic.width, h = c ? (pic.height + 1) / 2 : p;
+        Md5 m;
+        for (uint32_t y = 0; y < h; ++y)
+          m.update(static_cast<const uint8_t*>(pic.planes[c]) + y * pic.stride_bytes[c], w);
+        f.picture_md5[c] = m.hex();
+        f.decoded[c].resize(size_t(n) * n);
+        for (uint32_t y = 0; y < n; ++y)
+          for (uint32_t x = 0; x < n; ++x)
+            f.decoded[c][size_t(y) * n + x] =
+                static_cast<const uint8_t*>(pic.planes[0])[y * pic.stride_bytes[0] + c * p + x];
+      }
+      ++got;
+      return;
+    }
     for (int c = 0; c < 3; ++c) {
       f.decoded[c].resize(size_t(n) * n);
       for (uint32_t y = 0; y < n; ++y)
@@ -200,7 +230,7 @@ bool decode_tier(const std::vector<std::vector<uint8_t>>& aus, const std::vector
   giv_status st;
   while ((st = giv_avc_receive(d, &pic, &fr)) == GIV_OK) take(st, pic, fr);
   giv_avc_destroy(&d);
-  return got == aus.size();
+  return ok && got == aus.size();
 }
 
 // Writes DIR/stream.giv and DIR/test.json; meshes from the reference reconstruction.
@@ -234,11 +264,12 @@ std::vector<uint8_t> emit_vector(const Recipe& r, const std::string& recipe,
     const TierSpec& ts = r.tiers[t];
     j += "    {\"tier\": " + std::to_string(t) + ", \"grid_size\": " + std::to_string(ts.n) +
          ", \"bit_depth\": " + std::to_string(ts.bits) +
+         ", \"picture_layout\": " + std::to_string(ts.tiles ? 1 : 0) +
          ", \"access_units\": " + std::to_string(au_count[t]) +
          ", \"container_md5\": " + json_str(container[t].hex()) + ",\n     \"frames\": [\n";
     size_t k = 0;
     for (auto& [fi, fr] : frames[t]) {
-      if (r.lossless && !fr.source.plane[0].empty())
+      if (r.lossless && !ts.tiles && !fr.source.plane[0].empty())
         for (int c = 0; c < 3; ++c) {
           std::vector<uint32_t> src(fr.source.plane[c].begin(), fr.source.plane[c].end());
           if (src != fr.decoded[c]) {
@@ -254,7 +285,9 @@ std::vector<uint8_t> emit_vector(const Recipe& r, const std::string& recipe,
       uint32_t nv, nt;
       const std::string mh = mesh_md5(mesh, &nv, &nt);
       j += "       {\"frame\": " + std::to_string(fi) + ", \"planes\": [";
-      for (int c = 0; c < 3; ++c) j += (c ? ", " : "") + json_str(plane_md5(fr.decoded[c], ts.bits));
+      for (int c = 0; c < 3; ++c)
+        j += (c ? ", " : "") +
+             json_str(ts.tiles ? fr.picture_md5[c] : plane_md5(fr.decoded[c], ts.bits));
       j += "], \"mesh\": " + json_str(mh) + ", \"vertices\": " + std::to_string(nv) +
            ", \"triangles\": " + std::to_string(nt) + "}";
       j += ++k < frames[t].size() ? ",\n" : "\n";
@@ -278,6 +311,11 @@ std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
     fmt::TierInfo ti;
     ti.grid_size = t.n;
     ti.bit_depth = t.bits;
+    if (t.tiles) {
+      ti.profile_idc = fmt::kProfileHigh;
+      ti.chroma_format = fmt::kChroma420;
+      ti.picture_layout = fmt::kPictureLayoutLumaTiles;
+    }
     seq.tiers.push_back(ti);
   }
   std::vector<uint8_t> file;
@@ -319,6 +357,7 @@ std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
     record_md5.push_back(Md5::of(rec_raw.data(), rec_raw.size()));
     seg.access_units.resize(r.tiers.size());
     seg.idr.resize(r.tiers.size());
+    seg.frame_of_au.resize(r.tiers.size());
     for (size_t t = 0; t < r.tiers.size(); ++t) {
       const TierSpec& ts = r.tiers[t];
       const uint32_t maxq = (1u << ts.bits) - 1;
@@ -343,11 +382,29 @@ std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
       giv::enc::H264Options o;
       o.width = o.height = ts.n;
       o.bit_depth = ts.bits;
+      o.luma_tiles = ts.tiles;
       o.qp = r.qp;
       o.lossless = r.lossless;
       o.preset = "medium";
       o.threads = 1;
+      o.b_frames = r.b_frames;
       std::vector<giv::enc::AccessUnit> aus;
+      std::vector<giv::enc::PlanarImage> wrong;  // tiles_coded_n: the images at another size
+      if (ts.tiles && r.tiles_coded_n) {
+        ptrs.clear();
+        wrong.resize(imgs.size());
+        for (size_t f = 0; f < imgs.size(); ++f) {
+          wrong[f].width = wrong[f].height = r.tiles_coded_n;
+          for (int c = 0; c < 3; ++c)
+            for (uint32_t y = 0; y < r.tiles_coded_n; ++y)
+              for (uint32_t x = 0; x < r.tiles_coded_n; ++x)
+                wrong[f].plane[c].push_back(
+                    imgs[f].plane[c][size_t(std::min<uint32_t>(y, ts.n - 1)) * ts.n +
+                                     std::min<uint32_t>(x, ts.n - 1)]);
+          ptrs.push_back(&wrong[f]);
+        }
+        o.width = o.height = r.tiles_coded_n;
+      }
       giv::Status st = giv::enc::encode_gop(o, ptrs, &aus);
       if (!st.is_ok()) {
         std::fprintf(stderr, "%s: H.264: %s\n", r.id.c_str(), st.message().c_str());
@@ -357,13 +414,15 @@ std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
       for (const auto& au : aus) {
         seg.access_units[t].push_back(au.bytes);
         seg.idr[t].push_back(au.idr ? 1 : 0);
+        seg.frame_of_au[t].push_back(uint32_t(au.frame));
         container[t].update_u32(first + uint32_t(au.frame));
         container[t].update_u32(uint32_t(au.bytes.size()));
         container[t].update(au.bytes.data(), au.bytes.size());
         fidx.push_back(first + uint32_t(au.frame));
         ++au_count[t];
       }
-      if (!decode_tier(seg.access_units[t], fidx, ts.bits, ts.n, &frames[t])) {
+      if (r.tiles_coded_n) continue;  // a must_reject stream: nothing to hash
+      if (!decode_tier(seg.access_units[t], fidx, ts.bits, ts.n, ts.tiles, &frames[t])) {
         std::fprintf(stderr, "%s: libavcodec could not decode tier %zu\n", r.id.c_str(), t);
         return {};
       }
@@ -378,6 +437,7 @@ std::vector<uint8_t> build(const Recipe& r, const fs::path& dir) {
     std::fprintf(stderr, "%s: writer: %s\n", r.id.c_str(), w.error().c_str());
     return {};
   }
+  if (r.tiles_coded_n) return file;
   return emit_vector(r, "giv_conformance_gen " + r.id, file, total, layout_md5, record_md5,
                      au_count, container, frames, frame_layout, frame_record, dir);
 }
@@ -426,6 +486,22 @@ std::vector<Recipe> recipes() {
                spec({"limits.md"}),
                {{64, 10}, {56, 8}, {48, 10}, {40, 8}, {32, 10}, {24, 8}, {16, 10}, {8, 8}},
                {{1, LayoutKind::kFourFold}}, Shape::kSphere});
+  // Version 1.1: luma tiles (picture_layout 1, spec/video.md).
+  v.push_back({"tiles_64", "luma tiles: N=64 as one 192x64 8-bit 4:2:0 High profile luma plane",
+               spec({"video.md"}), {{64, 8, true}}, {{3, LayoutKind::kMeridian}}, Shape::kSphere});
+  Recipe ladder{"tiles_ladder",
+                "tiers 64 (4:4:4 10-bit), 40 and 20 (luma tiles, padded to P=48 and P=32), B-frames, "
+                "two segments and layouts",
+                spec({"video.md"}),
+                {{64, 10}, {40, 8, true}, {20, 8, true}},
+                {{4, LayoutKind::kFourFold}, {3, LayoutKind::kMeridian}},
+                Shape::kSphere};
+  ladder.b_frames = 2;
+  v.push_back(ladder);
+  Recipe torus{"tiles_torus_genus1", "luma tiles of a torus (N=33: P=48, 15 columns of padding)",
+               spec({"video.md"}), {{33, 8, true}}, {{2, LayoutKind::kTorus}}, Shape::kTorus};
+  torus.qp = 18;
+  v.push_back(torus);
   return v;
 }
 
@@ -482,7 +558,12 @@ std::vector<uint8_t> zstd(const std::vector<uint8_t>& raw) {
 
 void put32(std::vector<uint8_t>* b, size_t at, uint32_t v) { std::memcpy(&(*b)[at], &v, 4); }
 
-bool make_rejects(const std::vector<uint8_t>& base, const fs::path& dir) {
+// tiles: a valid luma-tiles stream (version 1.1, one tier); wrong_geometry: id -> a stream whose
+// luma-tiles pictures have the wrong size (caught when the picture is handed to the
+// reconstruction: layer "video").
+bool make_rejects(const std::vector<uint8_t>& base, const std::vector<uint8_t>& tiles,
+                  const std::map<std::string, std::vector<uint8_t>>& wrong_geometry,
+                  const fs::path& dir) {
   struct Case {
     std::string id, status, layer, what;
     std::vector<uint8_t> bytes;
@@ -649,6 +730,42 @@ bool make_rejects(const std::vector<uint8_t>& base, const fs::path& dir) {
     add("unknown_critical_chunk", "GIV_ERR_UNSUPPORTED", "container",
         "unknown critical tag QAYT in place of LAYT", b);
   }
+  // Luma tiles (version 1.1): tier profiles that are not defined, the field in a 1.0 file, and
+  // pictures of the wrong tile geometry.
+  if (!tiles.empty()) {
+    const auto tcs = chunks_of(tiles);
+    const ChunkPos* tseqh = find(tcs, fmt::kTagSequenceHeader);
+    if (!tseqh) return false;
+    auto tpatched = [&](size_t at, uint8_t v) {
+      std::vector<uint8_t> b = tiles;
+      b[tseqh->offset + 8 + at] = v;
+      fix_crc(&b, *tseqh);
+      return b;
+    };
+    add("tiles_bit_depth_10", "GIV_ERR_UNSUPPORTED", "metadata",
+        "luma tiles tier (profile 100, 4:2:0, layout 1) with bit_depth 10", tpatched(16 + 2, 10));
+    add("tiles_profile_244", "GIV_ERR_UNSUPPORTED", "metadata",
+        "profile_idc 244 with chroma_format 1 and picture_layout 1", tpatched(16 + 3, 244));
+    add("tiles_chroma_444", "GIV_ERR_UNSUPPORTED", "metadata",
+        "profile_idc 100 with chroma_format 3 and picture_layout 1", tpatched(16 + 4, 3));
+    add("tiles_picture_layout_0", "GIV_ERR_UNSUPPORTED", "metadata",
+        "profile_idc 100 and chroma_format 1 with picture_layout 0 (planes)", tpatched(16 + 5, 0));
+    add("tiles_picture_layout_2", "GIV_ERR_UNSUPPORTED", "metadata", "picture_layout 2",
+        tpatched(16 + 5, 2));
+    add("tiles_reserved", "GIV_ERR_CORRUPT", "metadata",
+        "luma tiles tier, reserved u16 after picture_layout = 1", tpatched(16 + 6, 1));
+    std::vector<uint8_t> b = tiles;
+    b[5] = 0;
+    add("tiles_in_version_1_0", "GIV_ERR_UNSUPPORTED", "metadata",
+        "a luma tiles tier in a file of version 1.0 (profile_idc 100 is not defined there)", b);
+  }
+  for (const auto& [id, bytes] : wrong_geometry)
+    add(id, "GIV_ERR_INVALID_ARG", "video",
+        "luma tiles tier N=40 (3P x P = 144x48) whose H.264 pictures are " +
+            std::string(id == "tiles_geometry_small" ? "96x32 (coded for N=24)"
+                                                     : "192x64 (coded for N=56)") +
+            ": giv_decoder_reconstruct refuses the picture",
+        bytes);
   fs::create_directories(dir);
   std::string j = "{\n  \"base\": \"sphere_32_8bit\",\n  \"cases\": [\n";
   for (size_t i = 0; i < cases.size(); ++i) {
@@ -745,7 +862,8 @@ int describe(int argc, char** argv) {
     if (tag == fmt::kTagSequenceHeader) {
       total = rd32(p + 8);
       r.live = total == fmt::kUnknownCount;
-      for (uint32_t t = 0; t < p[12]; ++t) r.tiers.push_back({rd16(p + 16 + 8 * t), p[18 + 8 * t]});
+      for (uint32_t t = 0; t < p[12]; ++t)
+        r.tiers.push_back({rd16(p + 16 + 8 * t), p[18 + 8 * t], p[21 + 8 * t] == 1});
       aus.resize(r.tiers.size());
       au_frames.resize(r.tiers.size());
     } else if (tag == fmt::kTagSegmentHeader) {
@@ -796,7 +914,9 @@ int describe(int argc, char** argv) {
       container[t].update(aus[t][i].data(), aus[t][i].size());
     }
     au_count[t] = uint32_t(aus[t].size());
-    if (!decode_tier(aus[t], au_frames[t], r.tiers[t].bits, r.tiers[t].n, &frames[t])) return 1;
+    if (!decode_tier(aus[t], au_frames[t], r.tiers[t].bits, r.tiers[t].n, r.tiers[t].tiles,
+                     &frames[t]))
+      return 1;
   }
   const auto out = emit_vector(r, argv[7], file, total, layout_md5, record_md5, au_count, container,
                                frames, frame_layout, frame_record, dir);
@@ -813,7 +933,7 @@ int main(int argc, char** argv) {
   }
   if (std::string(argv[1]) == "--describe") return describe(argc, argv);
   const fs::path out = argv[1];
-  std::vector<uint8_t> base;
+  std::vector<uint8_t> base, tiles;
   int failures = 0;
   for (const Recipe& r : recipes()) {
     bool wanted = argc == 2;
@@ -827,8 +947,18 @@ int main(int argc, char** argv) {
     }
     std::printf("%-22s %7zu bytes\n", r.id.c_str(), bytes.size());
     if (r.id == "sphere_32_8bit") base = bytes;
+    if (r.id == "tiles_64") tiles = bytes;
   }
-  if (!base.empty() && !make_rejects(base, out / "must_reject")) {
+  // Wrong tile geometry: a tier of N=40 (P=48) whose pictures are coded for another P.
+  std::map<std::string, std::vector<uint8_t>> wrong;
+  for (const auto& [id, coded] : {std::pair<std::string, uint16_t>{"tiles_geometry_small", 24},
+                                  std::pair<std::string, uint16_t>{"tiles_geometry_large", 56}}) {
+    Recipe g{id, "", {}, {{40, 8, true}}, {{2, LayoutKind::kMeridian}}, Shape::kSphere};
+    g.tiles_coded_n = coded;
+    wrong[id] = build(g, out / "unused");
+    if (wrong[id].empty()) ++failures;
+  }
+  if (!base.empty() && !make_rejects(base, tiles, wrong, out / "must_reject")) {
     std::fprintf(stderr, "FAILED must_reject\n");
     ++failures;
   }

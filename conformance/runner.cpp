@@ -1,17 +1,20 @@
 // giv_conformance: checks a decoder against the conformance vectors and the must_reject files,
 // naming the layer that failed (container, metadata, video, mesh).
 //   giv_conformance --vectors DIR [--decoder CMD]   every DIR/<id>/{stream.giv,test.json}
+//     [--picture-layout L]   with --decoder: compare only tiers of picture layout L (skip others)
 //   giv_conformance --must-reject DIR               DIR/expected.json + DIR/<id>.giv
 //   giv_conformance --emit FILE                     prints this decoder's hashes (protocol below)
 //   giv_conformance --self-test                     MD5 against RFC 1321's test suite
 // Built-in decoder: libdec (container, metadata, reconstruction) + giv_dec_avcodec (H.264).
 // --decoder CMD runs `CMD <stream.giv>` for each vector; it must print, for every tier and frame,
 //   plane <tier> <frame> <c> <md5>     (c = 0, 1, 2; samples row-major, 8-bit: 1 byte, 10-bit:
-//                                       u16 little-endian)
+//                                       u16 little-endian; luma tiles: c = 0 the whole 3P x P
+//                                       luma plane, 1 and 2 the 4:2:0 chroma planes)
 //   mesh <tier> <frame> <md5> <vertices> <triangles>   (spec/reconstruction.md rule 9)
 // and the runner compares those lines (video and mesh layers) with test.json.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -52,16 +55,20 @@ struct FrameHashes {
 };
 struct TierResult {
   std::string error;  // first failure (layer-prefixed)
+  giv_status status = GIV_OK;  // libdec's status of that failure (GIV_OK: none, or not libdec's)
   uint32_t access_units = 0;
   std::string container_md5;
   std::map<uint32_t, FrameHashes> frames;
 };
 
-std::string plane_md5(const giv_picture& p, uint32_t c) {
+// Plane c as decoded; chroma of a 4:2:0 picture (luma tiles) is half the size each way.
+std::string plane_md5(const giv_picture& p, uint32_t c, bool c420) {
   Md5 m;
-  for (uint32_t y = 0; y < p.height; ++y) {
+  const uint32_t w = c420 && c ? (p.width + 1) / 2 : p.width;
+  const uint32_t h = c420 && c ? (p.height + 1) / 2 : p.height;
+  for (uint32_t y = 0; y < h; ++y) {
     const uint8_t* row = static_cast<const uint8_t*>(p.planes[c]) + y * p.stride_bytes[c];
-    for (uint32_t x = 0; x < p.width; ++x) {
+    for (uint32_t x = 0; x < w; ++x) {
       if (p.bit_depth > 8) {
         const uint16_t v = reinterpret_cast<const uint16_t*>(row)[x];
         const uint8_t b[2] = {uint8_t(v), uint8_t(v >> 8)};
@@ -119,10 +126,12 @@ TierResult decode_tier(const std::vector<uint8_t>& file, uint32_t tier) {
     giv_status s;
     while ((s = giv_avc_receive(avc, &pic, &frame)) == GIV_OK) {
       FrameHashes& fh = r.frames[frame];
-      for (uint32_t c = 0; c < 3; ++c) fh.planes[c] = plane_md5(pic, c);
+      const bool c420 = info.tiers[tier].chroma_format == 1;
+      for (uint32_t c = 0; c < 3; ++c) fh.planes[c] = plane_md5(pic, c, c420);
       giv_mesh mesh = {pos.data(), maxv, idx.data(), maxt, nullptr, 0, 0};
       const giv_status rs = giv_decoder_reconstruct(dec, frame, &pic, &mesh);
-      if (rs != GIV_OK) {
+ if (rs != GIV_OK) {
+        if (r.status == GIV_OK) r.status = rs;
         if (r.error.empty())
           r.error = "mesh: frame " + std::to_string(frame) + ": " + giv_status_name(rs) + " " +
                     giv_decoder_last_error(dec);
@@ -241,16 +250,31 @@ std::string compare_frames(const Json& jt, const TierResult& r) {
   return "";
 }
 
-int run_vectors(const fs::path& dir, const std::string& decoder_cmd) {
+// picture_layout >= 0 (with decoder_cmd): only tiers of that picture layout are compared (a
+// decoder of one profile, e.g. OpenH264 for luma tiles); vectors without one are skipped.
+int run_vectors(const fs::path& dir, const std::string& decoder_cmd, int picture_layout) {
   std::vector<fs::path> ids;
   for (const auto& e : fs::directory_iterator(dir))
     if (fs::exists(e.path() / "test.json")) ids.push_back(e.path());
   std::sort(ids.begin(), ids.end());
-  int failed = 0;
+  int failed = 0, checked = 0;
   for (const fs::path& v : ids) {
     Json t;
     std::string err;
     const auto file = read_file(v / "stream.giv");
+    giv_sequence_info info{};
+    if (picture_layout >= 0) {
+      bool any = giv_probe(file.data(), file.size(), &info) == GIV_OK;
+      bool has = false;
+      for (uint32_t ti = 0; any && ti < info.tier_count; ++ti)
+        has |= info.tiers[ti].picture_layout == picture_layout;
+      if (!has) {
+        std::printf("SKIP %-22s no tier of picture layout %d\n", v.filename().string().c_str(),
+                    picture_layout);
+        continue;
+      }
+    }
+    ++checked;
     if (!load_json(v / "test.json", &t)) err = "descriptor: test.json does not parse";
     else if (Md5::of(file.data(), file.size()) != t["stream_md5"].str)
       err = "descriptor: stream.giv does not match stream_md5";
@@ -261,7 +285,9 @@ int run_vectors(const fs::path& dir, const std::string& decoder_cmd) {
     for (size_t ti = 0; err.empty() && ti < t["tiers"].size(); ++ti) {
       const Json& jt = t["tiers"][ti];
       if (!decoder_cmd.empty()) {
+        if (picture_layout >= 0 && info.tiers[ti].picture_layout != picture_layout) continue;
         err = compare_frames(jt, external[uint32_t(ti)]);
+        if (!err.empty()) err = "tier " + std::to_string(ti) + ": " + err;
         continue;
       }
       const TierResult r = decode_tier(file, uint32_t(ti));
@@ -278,8 +304,8 @@ int run_vectors(const fs::path& dir, const std::string& decoder_cmd) {
                 err.c_str());
     failed += !err.empty();
   }
-  std::printf("%zu vectors, %d failed\n", ids.size(), failed);
-  return failed || ids.empty() ? 1 : 0;
+  std::printf("%d vectors, %d failed\n", checked, failed);
+  return failed || checked == 0 ? 1 : 0;
 }
 
 // Full decode as a player does it; the first status that is neither OK nor END_OF_STREAM.
@@ -311,7 +337,18 @@ int run_must_reject(const fs::path& dir) {
     const Json& c = cases[i];
     const fs::path f = dir / (c["id"].str + ".giv");
     std::string msg;
-    const giv_status st = fs::exists(f) ? decode_status(read_file(f), &msg) : GIV_ERR_INTERNAL;
+    giv_status st = fs::exists(f) ? decode_status(read_file(f), &msg) : GIV_ERR_INTERNAL;
+    if (st == GIV_OK && c["layer"].str == "video") {
+      // Found when the decoded pictures are handed to the reconstruction (e.g. a wrong size).
+      const auto file = read_file(f);
+      giv_sequence_info info;
+      if (giv_probe(file.data(), file.size(), &info) != GIV_OK) info.tier_count = 0;
+      for (uint32_t t = 0; st == GIV_OK && t < info.tier_count; ++t) {
+        const TierResult r = decode_tier(file, t);
+        st = r.status;
+        msg = r.error;
+      }
+    }
     const bool ok = c["status"].str == giv_status_name(st);
     std::printf("%s %-32s expected %-20s got %-20s %s\n", ok ? "PASS" : "FAIL", c["id"].str.c_str(),
                 c["status"].str.c_str(), giv_status_name(st), msg.c_str());
@@ -368,6 +405,7 @@ int self_test() {
 
 int main(int argc, char** argv) {
   std::string vectors, rejects, decoder, emit_file;
+  int picture_layout = -1;
   bool self = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -376,9 +414,11 @@ int main(int argc, char** argv) {
     else if (a == "--must-reject") rejects = next();
     else if (a == "--decoder") decoder = next();
     else if (a == "--emit") emit_file = next();
+    else if (a == "--picture-layout") picture_layout = std::atoi(next().c_str());
     else if (a == "--self-test") self = true;
     else {
-      std::fprintf(stderr, "usage: giv_conformance [--vectors DIR [--decoder CMD]] "
+      std::fprintf(stderr, "usage: giv_conformance [--vectors DIR [--decoder CMD "
+                           "[--picture-layout L]]] "
                            "[--must-reject DIR] [--emit FILE] [--self-test]\n");
       return 2;
     }
@@ -386,7 +426,7 @@ int main(int argc, char** argv) {
   int rc = 0;
   if (self) rc |= self_test();
   if (!emit_file.empty()) rc |= emit(emit_file);
-  if (!vectors.empty()) rc |= run_vectors(vectors, decoder);
+  if (!vectors.empty()) rc |= run_vectors(vectors, decoder, picture_layout);
   if (!rejects.empty()) rc |= run_must_reject(rejects);
   return rc;
 }

@@ -35,7 +35,11 @@ const char kHelp[] =
     "                         x264's 8-bit scale: at 10 bits crf N is about qp N + 12\n"
     "  --bitrate KBPS[,...]   average bitrate of each tier in kbit/s instead of --qp; a list\n"
     "                         gives one per tier, largest tier first (a streaming ladder)\n"
-    "  --lossless             code the geometry images bit-exactly (qp 0)\n"
+    "  --profile P[,P...]     picture profile per tier (one for all, or one per tier): 444 =\n"
+    "                         H.264 High 4:4:4 at --bits (default); compat = H.264 High 8-bit\n"
+    "                         4:2:0, X, Y, Z as luma tiles: plays on hardware and browser\n"
+    "                         decoders (e.g. --tiers 256,128,64 --profile 444,compat,compat)\n"
+    "  --lossless             code the geometry images bit-exactly (qp 0; not with compat)\n"
     "  --gop N                frames per segment (random access interval), 1..100000 (default 30)\n"
     "  --no-temporal          fresh cut and layout every frame (no temporal coherence; baseline)\n"
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
@@ -67,6 +71,7 @@ int cmd_encode(int argc, char** argv) {
              {"--qp", "N"},
              {"--crf", "N"},
              {"--bitrate", "KBPS"},
+             {"--profile", "P,P,..."},
              {"--lossless", nullptr},
              {"--gop", "N"},
              {"--no-temporal", nullptr},
@@ -140,7 +145,30 @@ int cmd_encode(int argc, char** argv) {
     o.bitrate_kbps = int(v[0]);
     if (v.size() > 1) o.tier_bitrate_kbps.assign(v.begin(), v.end());
   }
+  if (args.has("--profile")) {
+    std::vector<EncoderOptions::TierProfile> v;
+    for (const std::string& t : args.list("--profile")) {
+      if (t == "444") {
+        v.push_back(EncoderOptions::TierProfile::k444);
+      } else if (t == "compat") {
+        v.push_back(EncoderOptions::TierProfile::kCompat);
+      } else {
+        args.usage_error("--profile: '" + t + "' is not 444 or compat");
+      }
+    }
+    if (v.size() != 1 && v.size() != o.tiers.size())
+      args.usage_error("--profile: one value, or one per tier (" + std::to_string(o.tiers.size()) +
+                       " tiers), not " + std::to_string(v.size()));
+    o.tier_profile.assign(o.tiers.size(), v[0]);
+    if (v.size() > 1) o.tier_profile = v;
+  }
   o.lossless = args.flag("--lossless");
+  if (o.lossless) {
+    for (auto p : o.tier_profile)
+      if (p == EncoderOptions::TierProfile::kCompat)
+        args.usage_error(
+            "--lossless excludes --profile compat (High profile has no lossless mode)");
+  }
   o.gop = int(args.integer("--gop", 1, 100000, o.gop));
   o.temporal = !args.flag("--no-temporal");
   o.largest_component = args.flag("--largest-component");
@@ -213,9 +241,11 @@ int cmd_encode(int argc, char** argv) {
   const GivFile written = parse_giv(read_file(out));
   for (size_t t = 0; t < o.tiers.size(); ++t) {
     const uint64_t tb = t < written.tier_bytes.size() ? written.tier_bytes[t] : 0;
-    std::printf("  tier %zu: %dx%d %d-bit: %llu bytes of H.264 (%.0f B/frame)\n", t, o.tiers[t],
-                o.tiers[t], o.bit_depth, static_cast<unsigned long long>(tb),
-                sum.frames ? double(tb) / sum.frames : 0.0);
+    const bool compat =
+        t < o.tier_profile.size() && o.tier_profile[t] == EncoderOptions::TierProfile::kCompat;
+    std::printf("  tier %zu: %dx%d %d-bit%s: %llu bytes of H.264 (%.0f B/frame)\n", t, o.tiers[t],
+                o.tiers[t], compat ? 8 : o.bit_depth, compat ? " compat (4:2:0 luma tiles)" : "",
+                static_cast<unsigned long long>(tb), sum.frames ? double(tb) / sum.frames : 0.0);
   }
   std::printf("  %.1f s, %.2f frames/s\n", secs, secs > 0 ? sum.frames / secs : 0.0);
   if (sum.frames_held > 0)

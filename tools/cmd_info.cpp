@@ -12,17 +12,25 @@ namespace {
 const char kHelp[] =
     "Usage: giv info IN.giv [--json]\n"
     "\n"
-    "Prints the sequence (frames, frame rate), the tiers (grid size, bit depth, bytes), the\n"
+    "Prints the sequence (frames, frame rate), the tiers (grid size, bit depth, bytes; H.264\n"
+    "profile, chroma format, picture layout and the avc1 codec string a web player asks for), the\n"
     "segments (frame ranges, layout, file offset), the boundary layouts (genus, nodes, paths,\n"
     "segments per tier, open runs), the keyframes (IDR access units) and the index. Every chunk's\n"
     "CRC is checked on the way; problems are listed and give exit status 5.\n"
     "\n"
     "Options:\n"
     "  --json      one JSON object: {\"file\", \"bytes\", \"version\", \"frames\", \"fps\",\n"
-    "              \"tiers\": [{\"index\", \"size\", \"bits\", \"bytes\"}], \"metadata_bytes\",\n"
+    "              \"tiers\": [{\"index\", \"size\", \"bits\", \"bytes\", \"profile_idc\",\n"
+    "              \"chroma_format\", \"picture_layout\", \"codec\"}], \"metadata_bytes\",\n"
     "              \"segments\": [...], \"layouts\": [...], \"keyframes\": [...], \"index\",\n"
     "              \"problems\": [...]}\n"
     "  -h, --help  this help\n";
+
+const char* layout_name(const fmt::TierInfo& t) {
+  return t.picture_layout == fmt::kPictureLayoutLumaTiles ? "luma-tiles"
+         : t.picture_layout == fmt::kPictureLayoutPlanes  ? "planes"
+                                                          : "unknown";
+}
 
 void print_json(const std::string& path, const GivFile& g) {
   std::printf("{\"file\": %s, \"bytes\": %llu, \"version\": \"%d.%d\", \"frames\": %d, ",
@@ -32,9 +40,13 @@ void print_json(const std::string& path, const GivFile& g) {
               g.sequence.fps_den ? double(g.sequence.fps_num) / g.sequence.fps_den : 0.0);
   std::printf("\"tiers\": [");
   for (size_t t = 0; t < g.sequence.tiers.size(); ++t)
-    std::printf("%s{\"index\": %zu, \"size\": %u, \"bits\": %u, \"bytes\": %llu}", t ? ", " : "", t,
-                unsigned(g.sequence.tiers[t].grid_size), unsigned(g.sequence.tiers[t].bit_depth),
-                static_cast<unsigned long long>(g.tier_bytes[t]));
+    std::printf(
+        "%s{\"index\": %zu, \"size\": %u, \"bits\": %u, \"bytes\": %llu, \"profile_idc\": %u, "
+        "\"chroma_format\": %u, \"picture_layout\": \"%s\", \"codec\": %s}",
+        t ? ", " : "", t, unsigned(g.sequence.tiers[t].grid_size),
+        unsigned(g.sequence.tiers[t].bit_depth), static_cast<unsigned long long>(g.tier_bytes[t]),
+        unsigned(g.sequence.tiers[t].profile_idc), unsigned(g.sequence.tiers[t].chroma_format),
+        layout_name(g.sequence.tiers[t]), json_string(g.tier_codec[t]).c_str());
   uint64_t video = 0;
   for (uint64_t b : g.tier_bytes) video += b;
   std::printf("], \"metadata_bytes\": %llu, \"segments\": [",
@@ -93,6 +105,15 @@ void print_text(const std::string& path, const GivFile& g) {
         unsigned(ti.profile_idc), static_cast<unsigned long long>(g.tier_bytes[t]),
         g.bytes ? 100.0 * g.tier_chunk_bytes[t] / double(g.bytes) : 0.0,
         frames ? g.tier_bytes[t] / double(frames) : 0.0);
+    const bool tiles = ti.picture_layout == fmt::kPictureLayoutLumaTiles;
+    std::printf("    %s, chroma_format %u, layout %s (picture %ux%u), codec %s\n",
+                ti.profile_idc == fmt::kProfileHigh      ? "High"
+                : ti.profile_idc == fmt::kProfileHigh444 ? "High 4:4:4 Predictive"
+                                                         : "unknown profile",
+                unsigned(ti.chroma_format), layout_name(ti),
+                tiles ? fmt::luma_tiles_width(ti.grid_size) : unsigned(ti.grid_size),
+                tiles ? fmt::luma_tiles_height(ti.grid_size) : unsigned(ti.grid_size),
+                g.tier_codec[t].empty() ? "unknown (no SPS)" : g.tier_codec[t].c_str());
   }
   uint64_t video = 0;
   for (uint64_t b : g.tier_bytes) video += b;

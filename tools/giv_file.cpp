@@ -3,6 +3,7 @@
 
 #include <zstd.h>
 
+#include <cstdio>
 #include <cstring>
 
 namespace giv::cli {
@@ -123,6 +124,19 @@ int GivFile::frame_count() const {
   return int(frames.size());
 }
 
+std::string avc1_codec_string(const uint8_t* d, size_t n) {
+  // The SPS starts profile_idc, constraint_set flags, level_idc: no emulation prevention byte can
+  // fall among them (profile_idc and level_idc are never 0).
+  for (size_t i = 0; i + 6 < n; ++i) {
+    if (d[i] == 0 && d[i + 1] == 0 && d[i + 2] == 1 && (d[i + 3] & 0x1F) == 7) {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "avc1.%02X%02X%02X", d[i + 4], d[i + 5], d[i + 6]);
+      return buf;
+    }
+  }
+  return "";
+}
+
 GivFile parse_giv(const std::vector<uint8_t>& data) {
   GivFile g;
   g.bytes = data.size();
@@ -187,6 +201,8 @@ GivFile parse_giv(const std::vector<uint8_t>& data) {
       }
       g.tier_bytes[u.tier] += u.bytes;
       g.tier_chunk_bytes[u.tier] += size + fmt::kChunkOverhead;
+      if (g.tier_codec[u.tier].empty())
+        g.tier_codec[u.tier] = avc1_codec_string(p + fmt::kAccessUnitHeaderSize, u.bytes);
       g.units.push_back(u);
       continue;
     }
@@ -213,7 +229,10 @@ GivFile parse_giv(const std::vector<uint8_t>& data) {
         g.sequence.tiers[t].grid_size = rd16(ti);
         g.sequence.tiers[t].bit_depth = ti[2];
         g.sequence.tiers[t].profile_idc = ti[3];
+        g.sequence.tiers[t].chroma_format = ti[4];
+        g.sequence.tiers[t].picture_layout = ti[5];  // reserved (0) in 1.0 files
       }
+      g.tier_codec.assign(tiers, "");
       g.tier_bytes.assign(tiers, 0);
       g.tier_chunk_bytes.assign(tiers, 0);
     } else if (tag == fmt::kTagSegmentHeader) {

@@ -44,7 +44,10 @@ struct GivFile {
   std::vector<GivAccessUnit> units;
   std::vector<uint64_t> tier_bytes;        // H.264 bytes per tier
   std::vector<uint64_t> tier_chunk_bytes;  // VIDU chunk bytes per tier (with framing)
-  uint64_t metadata_bytes = 0;             // everything that is not a VIDU chunk
+  // Per tier: "avc1.PPCCLL" from the first SPS of the tier (profile_idc, constraint flags,
+  // level_idc, hex), the codec string a web player asks for; "" if no SPS was seen.
+  std::vector<std::string> tier_codec;
+  uint64_t metadata_bytes = 0;  // everything that is not a VIDU chunk
   int chunks = 0, crc_errors = 0, ancillary_chunks = 0;
   bool has_index = false;
   uint64_t index_offset = 0;
@@ -55,6 +58,8 @@ struct GivFile {
 };
 
 GivFile parse_giv(const std::vector<uint8_t>& data);
+// "avc1.PPCCLL" of the first SPS NAL unit (type 7) in Annex B bytes, "" if none.
+std::string avc1_codec_string(const uint8_t* data, size_t size);
 uint32_t crc32c(const uint8_t* data, size_t size, uint32_t crc = 0);
 std::string tag_name(uint32_t tag);
 

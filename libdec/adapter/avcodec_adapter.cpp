@@ -73,6 +73,10 @@ giv_status to_picture(const AVFrame* f, giv_picture* p) {
     case AV_PIX_FMT_YUV444P10:  // native endian: 2-byte samples as giv_picture wants
       depth = 10;
       break;
+    case AV_PIX_FMT_YUV420P:  // luma tiles (picture_layout 1): libdec reads the luma plane only
+    case AV_PIX_FMT_YUVJ420P:
+      depth = 8;
+      break;
     default:
       return GIV_ERR_UNSUPPORTED;
   }

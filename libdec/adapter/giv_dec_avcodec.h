@@ -38,7 +38,7 @@ GIV_NODISCARD giv_status giv_avc_send(giv_avc_decoder* dec, const uint8_t* data,
 /* Next decoded picture, if any. *picture points into the decoder's frame: valid until the next
  * call on dec. Returns GIV_OK, GIV_ERR_NEED_MORE_DATA (send more), or GIV_END_OF_STREAM after
  * giv_avc_flush once every picture was returned (the decoder is then ready for new access units,
- * e.g. from a new segment or after a seek). GIV_ERR_UNSUPPORTED: not a 4:4:4 8/10-bit picture. */
+ * e.g. from a new segment or after a seek). GIV_ERR_UNSUPPORTED: not a 4:4:4 8/10-bit or a 4:2:0 8-bit picture. */
 GIV_NODISCARD giv_status giv_avc_receive(giv_avc_decoder* dec, giv_picture* picture,
                                          uint32_t* frame);
 

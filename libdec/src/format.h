@@ -48,12 +48,21 @@ constexpr uint32_t kTagTail = make_tag('T', 'A', 'I', 'L');
 // ---- SEQH payload -------------------------------------------------------------------------------
 // fps_num u32 | fps_den u32 | frame_count u32 (kUnknownCount = live) | tier_count u8 |
 // quant_mode u8 (0 only) | reserved u16 (0) | tier_count * TierInfo (8 bytes each):
-//   grid_size u16 | bit_depth u8 (8 or 10) | profile_idc u8 (244) | chroma_format u8 (3) |
-//   reserved u8[3] (0)
+//   grid_size u16 | bit_depth u8 (8 or 10) | profile_idc u8 | chroma_format u8 |
+//   picture_layout u8 (version_minor >= 1; reserved, 0, in 1.0 files) | reserved u16 (0)
+// The tier profiles (spec/sequence_header.md):
+//   planes:     profile_idc 244, chroma_format 3 (4:4:4), picture_layout 0, bit_depth 8 or 10
+//   luma tiles: profile_idc 100, chroma_format 1 (4:2:0), picture_layout 1, bit_depth 8
+//               (version_minor >= 1 only)
 constexpr uint32_t kUnknownCount = 0xFFFFFFFFu;
 constexpr uint8_t kQuantUniform = 0;
 constexpr uint8_t kProfileHigh444 = 244;
+constexpr uint8_t kProfileHigh = 100;
 constexpr uint8_t kChroma444 = 3;
+constexpr uint8_t kChroma420 = 1;
+constexpr uint8_t kPictureLayoutPlanes = 0;
+constexpr uint8_t kPictureLayoutLumaTiles = 1;
+constexpr uint8_t kMinorLumaTiles = 1;  // first version_minor that defines picture_layout 1
 constexpr size_t kSequenceHeaderFixedSize = 16;
 constexpr size_t kTierInfoSize = 8;
 
@@ -89,7 +98,8 @@ constexpr size_t kFrameRecordSize = 24;
 
 // ---- VIDU payload -------------------------------------------------------------------------------
 // tier u8 | flags u8 (bit 0: IDR) | reserved u16 (0) | frame u32 (presentation index) |
-// H.264 Annex B bytes (>= 1 byte) holding one access unit. Planes: Y = X, Cb = Y, Cr = Z.
+// H.264 Annex B bytes (>= 1 byte) holding one access unit. Planes (picture_layout 0): Y = X,
+// Cb = Y, Cr = Z; luma tiles (picture_layout 1): see luma_tile_pitch.
 // frame lies in [first_frame, first_frame + frame_count) of the segment and is distinct within a
 // tier; tier is the tier whose access units are being carried (tier-major order).
 constexpr uint8_t kAccessUnitIdr = 1;
@@ -123,7 +133,29 @@ struct TierInfo {
   uint16_t grid_size = 0;
   uint8_t bit_depth = 10;
   uint8_t profile_idc = kProfileHigh444;
+  uint8_t chroma_format = kChroma444;
+  uint8_t picture_layout = kPictureLayoutPlanes;
 };
+
+// ---- Luma tiles (picture_layout 1, spec/video.md) ----------------------------------------------
+// The picture is 3P x P luma samples, P = 16 * ceil(N / 16): coordinate c (0 = X, 1 = Y, 2 = Z)
+// of grid sample (x, y) is the luma sample at column c * P + x, row y. Columns c * P + N ..
+// (c + 1) * P - 1 and rows N .. P - 1 are padding (the encoder repeats the tile's last column and
+// row there); decoders ignore them and the chroma planes.
+inline uint32_t luma_tile_pitch(uint32_t n) {
+  return (n + 15) / 16 * 16;
+}
+inline uint32_t luma_tiles_width(uint32_t n) {
+  return 3 * luma_tile_pitch(n);
+}
+inline uint32_t luma_tiles_height(uint32_t n) {
+  return luma_tile_pitch(n);
+}
+// Top-left luma sample of coordinate c's tile.
+inline void luma_tile_origin(uint32_t c, uint32_t n, uint32_t* col, uint32_t* row) {
+  *col = c * luma_tile_pitch(n);
+  *row = 0;
+}
 
 struct SequenceHeader {
   uint32_t fps_num = 30, fps_den = 1;

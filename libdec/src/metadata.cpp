@@ -109,8 +109,10 @@ giv_status parse_sequence_header(const uint8_t* payload, size_t size, uint8_t mi
     tier.grid_size = r.u16();
     tier.bit_depth = r.u8();
     tier.profile_idc = r.u8();
-    const uint8_t chroma = r.u8();
-    const bool reserved_zero = r.u8() == 0 && r.u8() == 0 && r.u8() == 0;
+    tier.chroma_format = r.u8();
+    tier.picture_layout = r.u8();  // a reserved byte (0) in 1.0 files
+    const bool reserved_zero = r.u8() == 0 && r.u8() == 0;
+    const bool tiles_defined = minor >= fmt::kMinorLumaTiles;
     const std::string where = "SEQH tier " + num(t) + ": ";
     if (tier.grid_size < fmt::kMinGridSize)
       return fail(GIV_ERR_CORRUPT, message, where + "grid_size " + num(tier.grid_size) + " < 3");
@@ -118,11 +120,30 @@ giv_status parse_sequence_header(const uint8_t* payload, size_t size, uint8_t mi
       return fail(GIV_ERR_LIMIT, message, where + "grid_size " + num(tier.grid_size) + " > 4096");
     if (tier.bit_depth != 8 && tier.bit_depth != 10)
       return fail(GIV_ERR_UNSUPPORTED, message, where + "bit_depth " + num(tier.bit_depth));
-    if (tier.profile_idc != fmt::kProfileHigh444)
+    const bool high = tiles_defined && tier.profile_idc == fmt::kProfileHigh;
+    if (tier.profile_idc != fmt::kProfileHigh444 && !high)
       return fail(GIV_ERR_UNSUPPORTED, message, where + "profile_idc " + num(tier.profile_idc));
-    if (chroma != fmt::kChroma444)
-      return fail(GIV_ERR_UNSUPPORTED, message, where + "chroma_format " + num(chroma));
-    if (!reserved_zero) return fail(GIV_ERR_CORRUPT, message, where + "reserved != 0");
+    const bool c420 = tiles_defined && tier.chroma_format == fmt::kChroma420;
+    if (tier.chroma_format != fmt::kChroma444 && !c420)
+      return fail(GIV_ERR_UNSUPPORTED, message, where + "chroma_format " + num(tier.chroma_format));
+    if (!tiles_defined) {
+      if (tier.picture_layout != 0 || !reserved_zero)
+        return fail(GIV_ERR_CORRUPT, message, where + "reserved != 0");
+    } else {
+      const bool tiles = tier.picture_layout == fmt::kPictureLayoutLumaTiles;
+      if (tier.picture_layout != fmt::kPictureLayoutPlanes && !tiles)
+        return fail(GIV_ERR_UNSUPPORTED, message,
+                    where + "picture_layout " + num(tier.picture_layout));
+      if (!reserved_zero) return fail(GIV_ERR_CORRUPT, message, where + "reserved != 0");
+      // The two profiles of spec/sequence_header.md; any other combination is not defined.
+      const bool planes_ok = !high && !c420 && !tiles;
+      const bool tiles_ok = high && c420 && tiles && tier.bit_depth == 8;
+      if (!planes_ok && !tiles_ok)
+        return fail(GIV_ERR_UNSUPPORTED, message,
+                    where + "profile_idc " + num(tier.profile_idc) + ", chroma_format " +
+                        num(tier.chroma_format) + ", picture_layout " + num(tier.picture_layout) +
+                        ", bit_depth " + num(tier.bit_depth) + " is not a defined tier profile");
+    }
     seq.tiers.push_back(tier);
   }
   *out = std::move(seq);

@@ -55,6 +55,9 @@ giv_status Reconstructor::prepare(const fmt::Layout& layout, size_t tier_index,
     return fail(message, GIV_ERR_CORRUPT, "grid size out of range");
   if (tier.bit_depth != 8 && tier.bit_depth != 10)
     return fail(message, GIV_ERR_CORRUPT, "bit depth must be 8 or 10");
+  if (tier.picture_layout != fmt::kPictureLayoutPlanes &&
+      (tier.picture_layout != fmt::kPictureLayoutLumaTiles || tier.bit_depth != 8))
+    return fail(message, GIV_ERR_CORRUPT, "picture layout unknown or not 8-bit luma tiles");
 
   weld::WeldMap w;
   if (giv_status st = w.build(layout, tl, message); st != GIV_OK) return st;
@@ -229,6 +232,7 @@ giv_status Reconstructor::prepare(const fmt::Layout& layout, size_t tier_index,
   classes_ = num.total();
   n_ = n;
   bit_depth_ = tier.bit_depth;
+  picture_layout_ = tier.picture_layout;
   layout_id_ = layout.id;
   return GIV_OK;
 }
@@ -243,8 +247,35 @@ giv_status Reconstructor::run(const Picture& picture, const fmt::FrameRecord& re
     return fail(message, GIV_ERR_INVALID_ARG, "null mesh output buffer");
   if (out->vertex_capacity < max_vertices(n_) || out->triangle_capacity < max_triangles(n_))
     return fail(message, GIV_ERR_INVALID_ARG, "mesh output capacity below max_vertices/triangles");
+  if (picture_layout_ == fmt::kPictureLayoutLumaTiles) {
+    // A view of the luma plane per coordinate: the tile's top-left sample, the luma stride.
+    const uint32_t w = fmt::luma_tiles_width(n_), h = fmt::luma_tiles_height(n_);
+    if (picture.width != w || picture.height != h)
+      return fail(message, GIV_ERR_INVALID_ARG,
+                  "picture size differs from the luma tiles' 3P x P (P = 16 * ceil(N / 16))");
+    if (picture.bit_depth != 8)
+      return fail(message, GIV_ERR_INVALID_ARG, "luma tiles picture must be 8-bit");
+    if (!picture.planes[0] || picture.stride_bytes[0] < w)
+      return fail(message, GIV_ERR_INVALID_ARG, "luma plane missing or stride too small");
+    Picture view;
+    for (uint32_t c = 0; c < 3; ++c) {
+      uint32_t col, row;
+      fmt::luma_tile_origin(c, n_, &col, &row);
+      view.planes[c] = static_cast<const uint8_t*>(picture.planes[0]) +
+                       size_t(row) * picture.stride_bytes[0] + col;
+      view.stride_bytes[c] = picture.stride_bytes[0];
+    }
+    view.width = view.height = n_;
+    view.bit_depth = 8;
+    return run_view(view, record, out, message);
+  }
   if (picture.width != n_ || picture.height != n_)
     return fail(message, GIV_ERR_INVALID_ARG, "picture size differs from the grid size");
+  return run_view(picture, record, out, message);
+}
+
+giv_status Reconstructor::run_view(const Picture& picture, const fmt::FrameRecord& record,
+                                   MeshOut* out, std::string* message) const {
   if (picture.bit_depth != bit_depth_)
     return fail(message, GIV_ERR_INVALID_ARG, "picture bit depth differs from the tier");
   const size_t bytes = bit_depth_ > 8 ? 2 : 1;

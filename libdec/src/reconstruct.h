@@ -14,9 +14,11 @@
 
 namespace giv::dec {
 
-// A decoded 4:4:4 picture. 8-bit: uint8_t samples; 10-bit: uint16_t in native endianness (plane
+// A decoded picture. 8-bit: uint8_t samples; 10-bit: uint16_t in native endianness (plane
 // pointers and strides then 2-byte aligned), values < 1024 (else GIV_ERR_CORRUPT).
-// Plane 0 = X, 1 = Y, 2 = Z (H.264 Y, Cb, Cr).
+// Picture layout 0 (planes): plane 0 = X, 1 = Y, 2 = Z (H.264 Y, Cb, Cr), N x N.
+// Picture layout 1 (luma tiles): plane 0 is the 3P x P luma plane holding the X, Y, Z tiles
+// (fmt::luma_tile_origin); planes 1 and 2 are not read.
 struct Picture {
   const void* planes[3] = {nullptr, nullptr, nullptr};
   size_t stride_bytes[3] = {0, 0, 0};
@@ -94,12 +96,16 @@ class Reconstructor {
     uint32_t first, count;  // members in class_members_ (x | y << 16)
   };
 
+  // run() after the picture size check, on N x N planes (a view into the luma tiles for layout 1).
+  giv_status run_view(const Picture& picture, const fmt::FrameRecord& record, MeshOut* out,
+                      std::string* message) const;
   template <typename T>
   giv_status run_typed(const Picture& picture, const fmt::FrameRecord& record, MeshOut* out,
                        std::string* message) const;
 
   uint32_t n_ = 0;
   uint8_t bit_depth_ = 0;
+  uint8_t picture_layout_ = 0;
   uint32_t layout_id_ = 0;
   std::vector<SeamQuad> seam_quads_;
   std::vector<SeamTri> seam_tris_;

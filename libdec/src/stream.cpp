@@ -39,7 +39,12 @@ giv_status fill_sequence_info(const FileHeader& fh, const fmt::SequenceHeader& s
     out->tiers[t].grid_size = seq.tiers[t].grid_size;
     out->tiers[t].bit_depth = seq.tiers[t].bit_depth;
     out->tiers[t].profile_idc = seq.tiers[t].profile_idc;
-    out->tiers[t].chroma_format = fmt::kChroma444;
+    out->tiers[t].chroma_format = seq.tiers[t].chroma_format;
+    out->tiers[t].picture_layout = seq.tiers[t].picture_layout;
+    const uint32_t n = seq.tiers[t].grid_size;
+    const bool tiles = seq.tiers[t].picture_layout == fmt::kPictureLayoutLumaTiles;
+    out->tiers[t].picture_width = uint16_t(tiles ? fmt::luma_tiles_width(n) : n);
+    out->tiers[t].picture_height = uint16_t(tiles ? fmt::luma_tiles_height(n) : n);
   }
   return GIV_OK;
 }

@@ -176,6 +176,10 @@ struct FirstChart {
   double seconds = 0;
 };
 
+bool tier_compat(const EncoderOptions& o, size_t t) {
+  return t < o.tier_profile.size() && o.tier_profile[t] == EncoderOptions::TierProfile::kCompat;
+}
+
 }  // namespace
 
 struct Encoder::Impl {
@@ -754,11 +758,14 @@ struct Encoder::Impl {
     float extent = float(side);
     if (double(extent) < side) extent = std::nextafter(extent, std::numeric_limits<float>::max());
     if (!(extent > 0) || !std::isfinite(extent)) extent = 1.0f;
-    const int bits = opt.bit_depth;
-    const int qmax = (1 << bits) - 1;
-    const float step = extent / float(qmax);  // exactly as the decoder computes it
-
-    // Quantize: per sample the q whose float reconstruction origin + float(q) * step is closest.
+    // Quantize: per sample the q whose float reconstruction origin + float(q) * step is closest,
+    // with the tier's bits (a compat tier is 8-bit).
+    int qmax = 0;
+    float step = 0;
+    auto set_bits = [&](int bits) {
+      qmax = (1 << bits) - 1;
+      step = extent / float(qmax);  // exactly as the decoder computes it
+    };
     auto quantize = [&](float p, float origin) -> uint16_t {
       const double guess = (double(p) - double(origin)) / double(step);
       long q0 = std::lround(guess);
@@ -791,7 +798,6 @@ struct Encoder::Impl {
     seg.idr.resize(opt.tiers.size());
 
     enc::H264Options h;
-    h.bit_depth = bits;
     h.rate = opt.rate == EncoderOptions::Rate::kQp    ? enc::H264Options::Rate::kQp
              : opt.rate == EncoderOptions::Rate::kCrf ? enc::H264Options::Rate::kCrf
                                                       : enc::H264Options::Rate::kBitrate;
@@ -808,6 +814,10 @@ struct Encoder::Impl {
     seg.frame_of_au.resize(opt.tiers.size());
     for (size_t t = 0; t < opt.tiers.size(); ++t) {
       const int n = opt.tiers[t];
+      const bool compat = tier_compat(opt, t);
+      h.bit_depth = compat ? 8 : opt.bit_depth;
+      h.luma_tiles = compat;
+      set_bits(h.bit_depth);
       std::vector<enc::PlanarImage> planes(static_cast<size_t>(frames));
       std::vector<const enc::PlanarImage*> ptrs;
       for (int f = 0; f < frames; ++f) {
@@ -893,6 +903,10 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
     if (!(c >= 0 && c <= 51)) return bad("tier_crf: each in [0, 51]");
   for (int b : o.tier_bitrate_kbps)
     if (b <= 0) return bad("tier_bitrate_kbps: each > 0");
+  if (!per_tier_size_ok(o.tier_profile.size())) return bad("tier_profile: empty or one per tier");
+  for (size_t t = 0; t < o.tier_profile.size(); ++t)
+    if (tier_compat(o, t) && o.lossless)
+      return bad("a compat tier (8-bit 4:2:0 High profile) cannot be lossless");
   if (!sink) return bad("no sink");
   {  // Fail early on an unusable x264 configuration (preset name, bit depth).
     enc::H264Options h;
@@ -918,10 +932,16 @@ StatusOr<std::unique_ptr<Encoder>> Encoder::create(const EncoderOptions& o, Sink
   seq.fps_num = o.fps_num;
   seq.fps_den = o.fps_den;
   seq.frame_count = o.frame_count_hint > 0 ? o.frame_count_hint : fmt::kUnknownCount;
-  for (int n : o.tiers) {
+  for (size_t t = 0; t < o.tiers.size(); ++t) {
     fmt::TierInfo ti;
-    ti.grid_size = uint16_t(n);
+    ti.grid_size = uint16_t(o.tiers[t]);
     ti.bit_depth = uint8_t(o.bit_depth);
+    if (tier_compat(o, t)) {
+      ti.bit_depth = 8;
+      ti.profile_idc = fmt::kProfileHigh;
+      ti.chroma_format = fmt::kChroma420;
+      ti.picture_layout = fmt::kPictureLayoutLumaTiles;
+    }
     seq.tiers.push_back(ti);
   }
   if (!impl->writer.begin(seq)) {

@@ -1,5 +1,9 @@
 #include "h264_encoder.hpp"
 
+#include <cstddef>  // format.h uses size_t without including it
+
+#include "format.h"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavutil/error.h>
@@ -41,6 +45,46 @@ void strip_sei_into(const uint8_t* d, size_t n, std::vector<uint8_t>* out) {
     sc = next_sc;
     payload = next_payload;
   }
+}
+
+// Luma tiles (fmt::luma_tile_origin): coordinate c of sample (x, y) at luma (c * P + x, y), the
+// padding repeating the tile's last column and row (their blocks then predict from the tile's
+// edge almost for free), chroma constant 128.
+void pack_luma_tiles(const PlanarImage& img, AVFrame* f) {
+  const uint32_t n = uint32_t(img.width), p = fmt::luma_tile_pitch(n);
+  for (uint32_t c = 0; c < 3; ++c) {
+    uint32_t col, row;
+    fmt::luma_tile_origin(c, n, &col, &row);
+    const uint16_t* src = img.plane[c].data();
+    for (uint32_t y = 0; y < p; ++y) {
+      const uint16_t* s = src + size_t(std::min(y, n - 1)) * n;
+      uint8_t* d = f->data[0] + size_t(row + y) * f->linesize[0] + col;
+      for (uint32_t x = 0; x < n; ++x) d[x] = uint8_t(std::min<uint16_t>(s[x], 255));
+      for (uint32_t x = n; x < p; ++x) d[x] = d[n - 1];
+    }
+  }
+  for (int c = 1; c < 3; ++c)
+    for (int y = 0; y < f->height / 2; ++y)
+      std::memset(f->data[c] + size_t(y) * f->linesize[c], 128, size_t(f->width / 2));
+}
+
+// Per-macroblock offsets of the N x N image (raster, ceil(N/16) per row) spread over the tiles:
+// each tile is P = 16 * ceil(N / 16) wide, so its macroblocks are the image's; all three tiles
+// take the offsets of the sample steps (which mix the three coordinates, as one 4:4:4 macroblock
+// does). Macroblocks outside the tiles (none for the strip) get the coarsest offset.
+void tile_offsets(int n, double max_offset, std::vector<float>* off) {
+  const uint32_t tm = fmt::luma_tile_pitch(uint32_t(n)) / 16;
+  const uint32_t mbx = fmt::luma_tiles_width(uint32_t(n)) / 16;
+  const uint32_t mby = fmt::luma_tiles_height(uint32_t(n)) / 16;
+  std::vector<float> out(size_t(mbx) * mby, float(max_offset));
+  for (uint32_t c = 0; c < 3; ++c) {
+    uint32_t col, row;
+    fmt::luma_tile_origin(c, uint32_t(n), &col, &row);
+    for (uint32_t y = 0; y < tm; ++y)
+      for (uint32_t x = 0; x < tm; ++x)
+        out[size_t(row / 16 + y) * mbx + col / 16 + x] = (*off)[size_t(y) * tm + x];
+  }
+  off->swap(out);
 }
 
 }  // namespace
@@ -167,9 +211,21 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
   impl->pkt = av_packet_alloc();
   if (!c || !impl->frame || !impl->pkt) return Status(StatusCode::kInternal, "h264: out of memory");
 
-  c->width = o.width;
-  c->height = o.height;
-  c->pix_fmt = o.bit_depth == 10 ? AV_PIX_FMT_YUV444P10LE : AV_PIX_FMT_YUV444P;
+  if (o.luma_tiles) {
+    if (o.width != o.height || o.bit_depth != 8)
+      return Status(StatusCode::kInvalidArgument, "h264: luma tiles need a square 8-bit image");
+    if (o.lossless)
+      return Status(StatusCode::kInvalidArgument,
+                    "h264: luma tiles (High profile) cannot be lossless: transform bypass needs "
+                    "High 4:4:4 Predictive");
+    c->width = int(fmt::luma_tiles_width(uint32_t(o.width)));
+    c->height = int(fmt::luma_tiles_height(uint32_t(o.width)));
+    c->pix_fmt = AV_PIX_FMT_YUV420P;
+  } else {
+    c->width = o.width;
+    c->height = o.height;
+    c->pix_fmt = o.bit_depth == 10 ? AV_PIX_FMT_YUV444P10LE : AV_PIX_FMT_YUV444P;
+  }
   c->time_base = AVRational{o.fps_den, o.fps_num};
   c->framerate = AVRational{o.fps_num, o.fps_den};
   c->max_b_frames = o.b_frames;
@@ -187,6 +243,7 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
   GIV_RETURN_IF_ERROR(set("preset", o.preset.c_str()));
   GIV_RETURN_IF_ERROR(set("tune", "psnr"));  // psy off: the three planes get equal quality
   GIV_RETURN_IF_ERROR(set("forced-idr", "1"));
+  if (o.luma_tiles) GIV_RETURN_IF_ERROR(set("profile", "high"));
   // x264 ignores quant offsets at constant qp (it turns AQ off). Constant rate factor with qcomp 1
   // and no mb-tree gives the same quantizer per frame type (bit-identical output when all offsets
   // are 0), except that the first I picture is not lowered by ipratio: encode() adds that offset.
@@ -227,8 +284,8 @@ StatusOr<std::unique_ptr<H264Encoder>> H264Encoder::create(const H264Options& o)
 
   AVFrame* f = impl->frame;
   f->format = c->pix_fmt;
-  f->width = o.width;
-  f->height = o.height;
+  f->width = c->width;
+  f->height = c->height;
   const int ar = av_frame_get_buffer(f, 0);
   if (ar < 0) return codec_error("av_frame_get_buffer", ar);
   return std::unique_ptr<H264Encoder>(new H264Encoder(std::move(impl)));
@@ -248,16 +305,21 @@ Status H264Encoder::encode(const PlanarImage& img, bool force_idr, std::vector<A
   int r = av_frame_make_writable(m.frame);
   if (r < 0) return codec_error("av_frame_make_writable", r);
   const uint16_t maxv = uint16_t((1u << m.opt.bit_depth) - 1);
-  for (int p = 0; p < 3; ++p) {
-    const uint16_t* src = img.plane[p].data();
-    for (int y = 0; y < img.height; ++y) {
-      const uint16_t* s = src + size_t(y) * img.width;
-      if (m.opt.bit_depth == 10) {
-        auto* d = reinterpret_cast<uint16_t*>(m.frame->data[p] + size_t(y) * m.frame->linesize[p]);
-        for (int x = 0; x < img.width; ++x) d[x] = std::min(s[x], maxv);
-      } else {
-        uint8_t* d = m.frame->data[p] + size_t(y) * m.frame->linesize[p];
-        for (int x = 0; x < img.width; ++x) d[x] = uint8_t(std::min(s[x], maxv));
+  if (m.opt.luma_tiles) {
+    pack_luma_tiles(img, m.frame);
+  } else {
+    for (int p = 0; p < 3; ++p) {
+      const uint16_t* src = img.plane[p].data();
+      for (int y = 0; y < img.height; ++y) {
+        const uint16_t* s = src + size_t(y) * img.width;
+        if (m.opt.bit_depth == 10) {
+          auto* d =
+              reinterpret_cast<uint16_t*>(m.frame->data[p] + size_t(y) * m.frame->linesize[p]);
+          for (int x = 0; x < img.width; ++x) d[x] = std::min(s[x], maxv);
+        } else {
+          uint8_t* d = m.frame->data[p] + size_t(y) * m.frame->linesize[p];
+          for (int x = 0; x < img.width; ++x) d[x] = uint8_t(std::min(s[x], maxv));
+        }
       }
     }
   }
@@ -266,6 +328,7 @@ Status H264Encoder::encode(const PlanarImage& img, bool force_idr, std::vector<A
     // libavcodec hands regions of interest to x264 as quant offsets: one region per macroblock.
     std::vector<float> off;
     mb_qp_offsets(img, m.opt.mb_offset_strength, m.opt.mb_offset_max, &off);
+    if (m.opt.luma_tiles) tile_offsets(img.width, m.opt.mb_offset_max, &off);
     if (force_idr || m.next_pts == 0) {
       const float ipratio = float(6 * std::log2(1.4));  // x264's default ipratio, as at constant qp
       for (float& v : off) v -= ipratio;
@@ -274,7 +337,7 @@ Status H264Encoder::encode(const PlanarImage& img, bool force_idr, std::vector<A
                                                  off.size() * sizeof(AVRegionOfInterest));
     if (!sd) return Status(StatusCode::kInternal, "h264: out of memory");
     auto* roi = reinterpret_cast<AVRegionOfInterest*>(sd->data);
-    const int mbx = (img.width + 15) / 16;
+    const int mbx = (m.frame->width + 15) / 16;
     const int qp_range = 51 + 6 * (m.opt.bit_depth - 8);  // qoffset 1 means +qp_range
     for (size_t i = 0; i < off.size(); ++i) {
       roi[i].self_size = sizeof(AVRegionOfInterest);

@@ -17,8 +17,13 @@
 namespace giv::enc {
 
 struct H264Options {
-  int width = 0, height = 0;  // >= 1 each (odd sizes are fine in 4:4:4)
+  int width = 0, height = 0;  // of the geometry image, >= 1 each (odd sizes are fine in 4:4:4)
   int bit_depth = 10;         // 10: AV_PIX_FMT_YUV444P10LE, 8: AV_PIX_FMT_YUV444P
+  // Luma tiles (picture_layout 1, spec/video.md): an 8-bit 4:2:0 High profile stream whose luma
+  // plane holds X, Y, Z side by side in tiles of P = 16 * ceil(width / 16) (width == height),
+  // padding repeats each tile's last column and row, chroma is constant 128. Needs bit_depth 8;
+  // lossless is refused (transform bypass exists in High 4:4:4 Predictive only).
+  bool luma_tiles = false;
   enum class Rate { kQp, kCrf, kBitrate };
   Rate rate = Rate::kQp;
   int qp = 20;           // kQp: 0..51 (0 = lossless)

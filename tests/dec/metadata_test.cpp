@@ -97,6 +97,42 @@ TEST(SequenceHeader, ValidAndEveryRule) {
     EXPECT_EQ(seq_status(std::vector<uint8_t>(p.begin(), p.begin() + long(n))), GIV_ERR_CORRUPT);
 }
 
+// Version 1.1: the luma-tiles tier profile (100, 4:2:0, picture_layout 1, 8-bit) and nothing
+// else; 1.0 files keep their meaning (profile 100 unsupported, the picture_layout byte reserved).
+TEST(SequenceHeader, LumaTilesProfile) {
+  auto tiles = [](uint8_t bits, uint8_t profile, uint8_t chroma, uint8_t layout) {
+    auto q = seqh();
+    q[18] = bits, q[19] = profile, q[20] = chroma, q[21] = layout;
+    return q;
+  };
+  fmt::SequenceHeader s;
+  std::string m;
+  auto p = tiles(8, 100, 1, 1);
+  ASSERT_EQ(parse_sequence_header(p.data(), p.size(), 1, &s, &m), GIV_OK) << m;
+  EXPECT_EQ(s.tiers[0].profile_idc, 100);
+  EXPECT_EQ(s.tiers[0].chroma_format, 1);
+  EXPECT_EQ(s.tiers[0].picture_layout, fmt::kPictureLayoutLumaTiles);
+  EXPECT_EQ(s.tiers[1].picture_layout, fmt::kPictureLayoutPlanes);      // a mixed ladder
+  EXPECT_EQ(seq_status(tiles(8, 100, 1, 1), 0), GIV_ERR_UNSUPPORTED);   // not defined in 1.0
+  EXPECT_EQ(seq_status(tiles(10, 244, 3, 1), 0), GIV_ERR_CORRUPT);      // reserved in 1.0
+  EXPECT_EQ(seq_status(tiles(10, 244, 3, 0), 1), GIV_OK);               // planes in 1.1
+  EXPECT_EQ(seq_status(tiles(10, 100, 1, 1), 1), GIV_ERR_UNSUPPORTED);  // tiles are 8-bit
+  EXPECT_EQ(seq_status(tiles(8, 244, 1, 1), 1), GIV_ERR_UNSUPPORTED);
+  EXPECT_EQ(seq_status(tiles(8, 100, 3, 1), 1), GIV_ERR_UNSUPPORTED);
+  EXPECT_EQ(seq_status(tiles(8, 100, 1, 0), 1), GIV_ERR_UNSUPPORTED);
+  EXPECT_EQ(seq_status(tiles(8, 244, 3, 1), 1), GIV_ERR_UNSUPPORTED);
+  EXPECT_EQ(seq_status(tiles(8, 100, 1, 2), 1), GIV_ERR_UNSUPPORTED);  // unknown layout
+  EXPECT_EQ(seq_status(tiles(8, 110, 1, 1), 1), GIV_ERR_UNSUPPORTED);
+  EXPECT_EQ(seq_status(tiles(8, 100, 2, 1), 1), GIV_ERR_UNSUPPORTED);
+  p = tiles(8, 100, 1, 1);
+  p[22] = 1;
+  EXPECT_EQ(seq_status(p, 1), GIV_ERR_CORRUPT);  // reserved u16
+  EXPECT_EQ(fmt::luma_tile_pitch(128), 128u);
+  EXPECT_EQ(fmt::luma_tile_pitch(40), 48u);
+  EXPECT_EQ(fmt::luma_tiles_width(33), 144u);
+  EXPECT_EQ(fmt::luma_tiles_height(3), 16u);
+}
+
 TEST(FileHeader, Rules) {
   FileHeader h;
   std::string m;

@@ -229,7 +229,9 @@ TEST(H264Encoder, ZeroMacroblockOffsetsMatchConstantQp) {
 #ifdef GIV_HAVE_AVCODEC_ADAPTER
 
 // Decodes access units through the adapter into planar images.
-std::vector<PlanarImage> decode_all(const std::vector<AccessUnit>& aus, int expect_bits) {
+// luma_only: 4:2:0 pictures (luma tiles), whose chroma planes are smaller: plane 0 only.
+std::vector<PlanarImage> decode_all(const std::vector<AccessUnit>& aus, int expect_bits,
+                                    bool luma_only = false) {
   std::vector<PlanarImage> out;
   giv_avc_decoder* d = nullptr;
   EXPECT_EQ(giv_avc_create(1, &d), GIV_OK);
@@ -250,7 +252,7 @@ std::vector<PlanarImage> decode_all(const std::vector<AccessUnit>& aus, int expe
       PlanarImage im;
       im.width = int(pic.width);
       im.height = int(pic.height);
-      for (int p = 0; p < 3; ++p) {
+      for (int p = 0; p < (luma_only ? 1 : 3); ++p) {
         im.plane[p].resize(size_t(im.width) * im.height);
         for (int y = 0; y < im.height; ++y) {
           const auto* row = static_cast<const uint8_t*>(pic.planes[p]) + y * pic.stride_bytes[p];
@@ -434,6 +436,55 @@ TEST(H264Encoder, EverySegmentDecodesAlone) {
   ASSERT_EQ(dec.size(), 2u);
   EXPECT_EQ(dec[0].plane[0], ims[2].plane[0]);
   EXPECT_EQ(dec[1].plane[2], ims[3].plane[2]);
+}
+
+// Luma tiles: a High profile 8-bit 4:2:0 stream of 3P x P whose luma plane holds X, Y, Z at
+// columns c * P (spec/video.md), the padding repeating the tile's edge, chroma 128.
+TEST(H264Encoder, LumaTilesLayout) {
+  const int n = 40, p = 48;  // P = 16 * ceil(40 / 16)
+  std::vector<PlanarImage> ims;
+  for (int t = 0; t < 3; ++t) ims.push_back(make_image(n, n, 8, t, 7));
+  std::vector<const PlanarImage*> ptrs;
+  for (const auto& im : ims) ptrs.push_back(&im);
+  H264Options o;
+  o.width = o.height = n;
+  o.bit_depth = 8;
+  o.luma_tiles = true;
+  o.qp = 1;
+  o.mb_offset_strength = 0;
+  o.b_frames = 2;
+  std::vector<AccessUnit> aus;
+  ASSERT_TRUE(encode_gop(o, ptrs, &aus).is_ok());
+  ASSERT_EQ(aus.size(), 3u);
+  bool sps = false;
+  for_each_nal(aus[0].bytes.data(), aus[0].bytes.size(), [&](int type, const uint8_t* d, size_t) {
+    if (type != 7) return;
+    sps = true;
+    EXPECT_EQ(d[1], 100);  // profile_idc: High
+  });
+  EXPECT_TRUE(sps);
+  const auto dec = decode_all(aus, 8, true);
+  ASSERT_EQ(dec.size(), 3u);
+  for (size_t f = 0; f < dec.size(); ++f) {
+    ASSERT_EQ(dec[f].width, 3 * p);
+    ASSERT_EQ(dec[f].height, p);
+    double err = 0, pad = 0;
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < p; ++y)
+        for (int x = 0; x < p; ++x) {
+          const int sx = std::min(x, n - 1), sy = std::min(y, n - 1);
+          const double d = double(dec[f].plane[0][size_t(y) * 3 * p + c * p + x]) -
+                           ims[f].plane[c][size_t(sy) * n + sx];
+          (x < n && y < n ? err : pad) += d * d;
+        }
+    EXPECT_LT(err / (3 * n * n), 2.0) << f;  // qp 1: nearly exact, in the right tile
+    EXPECT_LT(pad / (3 * (p * p - n * n)), 2.0) << f;
+  }
+  o.lossless = true;
+  EXPECT_FALSE(H264Encoder::create(o).is_ok());  // no lossless High profile
+  o.lossless = false;
+  o.bit_depth = 10;
+  EXPECT_FALSE(H264Encoder::create(o).is_ok());
 }
 
 TEST(H264Adapter, RejectsGarbageWithoutCrashing) {

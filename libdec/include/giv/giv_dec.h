@@ -155,12 +155,18 @@ static inline void giv_default_settings(giv_settings* s) {
 /* ---- Sequence information ----------------------------------------------------------------------
  */
 
+/* Picture layouts of a tier (giv_tier_info.picture_layout, spec/video.md). */
+#define GIV_PICTURE_PLANES 0     /* 4:4:4, N x N: Y = X, Cb = Y, Cr = Z */
+#define GIV_PICTURE_LUMA_TILES 1 /* 4:2:0 8-bit, 3P x P luma, P = 16 * ceil(N / 16): X, Y, Z tiles */
+
 typedef struct giv_tier_info {
-  uint32_t grid_size;    /* N: the picture is N x N, the mesh has at most N*N vertices */
-  uint8_t bit_depth;     /* 8 or 10: sample bits of the geometry image */
-  uint8_t profile_idc;   /* H.264 profile_idc (244: High 4:4:4 Predictive) */
-  uint8_t chroma_format; /* 3: 4:4:4 */
-  uint8_t reserved[5];
+  uint32_t grid_size;     /* N: the sample grid is N x N, the mesh has at most N*N vertices */
+  uint8_t bit_depth;      /* 8 or 10: sample bits of the geometry image */
+  uint8_t profile_idc;    /* H.264 profile_idc: 244 (High 4:4:4 Predictive) or 100 (High) */
+  uint8_t chroma_format;  /* 3: 4:4:4 (picture_layout 0), 1: 4:2:0 (picture_layout 1) */
+  uint8_t picture_layout; /* GIV_PICTURE_PLANES or GIV_PICTURE_LUMA_TILES */
+  uint16_t picture_width;  /* size of the tier's decoded pictures (after the SPS cropping): */
+  uint16_t picture_height; /* N x N (planes) or 3P x P (luma tiles) */
 } giv_tier_info;
 
 typedef struct giv_sequence_info {
@@ -267,12 +273,15 @@ GIV_API GIV_NODISCARD giv_status giv_decoder_seek(giv_decoder* dec, uint32_t fra
 /* ---- Reconstruction -----------------------------------------------------------------------------
  */
 
-/* A decoded 4:4:4 picture of the tier: plane 0 = X (H.264 Y), 1 = Y (Cb), 2 = Z (Cr).
+/* A decoded picture of the tier, as the H.264 decoder output it.
+ * picture_layout GIV_PICTURE_PLANES (4:4:4): plane 0 = X (H.264 Y), 1 = Y (Cb), 2 = Z (Cr).
+ * GIV_PICTURE_LUMA_TILES (4:2:0, 8-bit): only planes[0] (the luma plane, holding the X, Y, Z tiles)
+ * is read; planes[1], planes[2] may be NULL.
  * bit_depth 8: uint8_t samples; 10: uint16_t samples in native byte order (2-byte aligned). */
 typedef struct giv_picture {
   const void* planes[3];
   size_t stride_bytes[3];
-  uint32_t width, height; /* must equal the tier's grid_size */
+  uint32_t width, height; /* must equal the tier's picture_width, picture_height */
   uint8_t bit_depth;      /* must equal the tier's bit_depth */
   uint8_t reserved[7];
 } giv_picture;

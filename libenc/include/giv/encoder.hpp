@@ -70,6 +70,13 @@ struct EncoderOptions {
   std::vector<int> tier_qp;
   std::vector<double> tier_crf;
   std::vector<int> tier_bitrate_kbps;
+  // Picture profile per tier (tier order; empty = every tier k444). k444: H.264 High 4:4:4
+  // Predictive at bit_depth, X, Y, Z in the Y, Cb, Cr planes. kCompat: H.264 High profile, 8-bit
+  // 4:2:0, X, Y, Z as tiles of the luma plane (spec/video.md), which hardware and browser decoders
+  // take; always 8-bit, never lossless. E.g. a ladder {k444, kCompat, kCompat} for desktops and
+  // phones.
+  enum class TierProfile { k444, kCompat };
+  std::vector<TierProfile> tier_profile;
   bool lossless = false;  // qp 0: the geometry images are coded bit-exactly
   int gop = 30;           // frames per segment (IDR in every tier at every segment start and
                           // every layout change)

@@ -3,6 +3,7 @@
 
 #include <zstd.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "crc32c.h"
@@ -88,8 +89,8 @@ std::vector<uint8_t> ContainerWriter::serialize_sequence_header(const fmt::Seque
     put_u16(&p, t.grid_size);
     put_u8(&p, t.bit_depth);
     put_u8(&p, t.profile_idc);
-    put_u8(&p, fmt::kChroma444);
-    put_u8(&p, 0);
+    put_u8(&p, t.chroma_format);
+    put_u8(&p, t.picture_layout);
     put_u16(&p, 0);
   }
   return p;
@@ -147,7 +148,12 @@ bool ContainerWriter::begin(const fmt::SequenceHeader& seq) {
   index_.tier_count = uint8_t(seq.tiers.size());
   std::vector<uint8_t> header(fmt::kMagic, fmt::kMagic + 4);
   put_u8(&header, fmt::kVersionMajor);
-  put_u8(&header, fmt::kVersionMinor);
+  // The lowest minor version that defines what the file uses: luma tiles need 1.1.
+  uint8_t minor = fmt::kVersionMinor;
+  for (const fmt::TierInfo& t : seq.tiers)
+    if (t.picture_layout == fmt::kPictureLayoutLumaTiles)
+      minor = std::max(minor, fmt::kMinorLumaTiles);
+  put_u8(&header, minor);
   put_u16(&header, 0);
   metadata_bytes_ += header.size();
   if (!emit(header)) return false;
