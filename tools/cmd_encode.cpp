@@ -39,6 +39,11 @@ const char kHelp[] =
     "  --gop N                frames per segment (random access interval), 1..100000 (default 30)\n"
     "  --no-temporal          fresh cut and layout every frame (no temporal coherence; baseline)\n"
     "  --largest-component    keep only the largest component of each frame instead of failing\n"
+    "  --no-condition         take each frame as given: no welding of coincident boundary\n"
+    "                         vertices (atlas seams), no splitting of non-manifold edges and\n"
+    "                         vertices, no reorienting (default: all three, reported)\n"
+    "  --weld-tolerance T     also weld boundary vertices closer than T of the bounding-box\n"
+    "                         diagonal, 0..0.01 (default 0: exactly coincident ones only)\n"
     "  --no-hold-map          chart every frame, also frames with the faces of the one before\n"
     "                         (default: such frames are resampled through an earlier frame's map)\n"
     "  --track-radius R       a frame charted afresh inside a segment has its samples slide up\n"
@@ -71,6 +76,8 @@ int cmd_encode(int argc, char** argv) {
              {"--gop", "N"},
              {"--no-temporal", nullptr},
              {"--largest-component", nullptr},
+             {"--no-condition", nullptr},
+             {"--weld-tolerance", "T"},
              {"--no-hold-map", nullptr},
              {"--track-radius", "R"},
              {"--fps", "N"},
@@ -144,6 +151,8 @@ int cmd_encode(int argc, char** argv) {
   o.gop = int(args.integer("--gop", 1, 100000, o.gop));
   o.temporal = !args.flag("--no-temporal");
   o.largest_component = args.flag("--largest-component");
+  o.condition = !args.flag("--no-condition");
+  o.weld_tolerance = args.number("--weld-tolerance", 0, 0.01, o.weld_tolerance);
   o.hold_map = !args.flag("--no-hold-map");
   o.track_radius = args.number("--track-radius", 0, 16, o.track_radius);
   o.fps_num = uint32_t(args.integer("--fps", 1, 1000, o.fps_num));

@@ -23,6 +23,7 @@
 #include "cut_graph_builder.hpp"
 #include "h264_encoder.hpp"
 #include "mesh_refine.hpp"
+#include "mesh_condition.hpp"
 #include "mesh_validate.hpp"
 #include "sample_tracking.hpp"
 #include "writer/container_writer.hpp"
@@ -943,7 +944,26 @@ Status Encoder::add_frame(const enc::TriMesh& mesh, const std::string& source_na
   enc::ValidationOptions vo;
   vo.keep_largest_component = m.opt.largest_component;
   enc::ValidationReport report;
-  Status s = enc::validate_mesh(mesh, source_name, vo, &job.mesh, &report);
+  const enc::TriMesh* input = &mesh;
+  enc::TriMesh conditioned;
+  if (m.opt.condition) {
+    enc::ConditionOptions co;
+    co.weld_tolerance = m.opt.weld_tolerance;
+    enc::ConditionReport cr;
+    Status cs = enc::condition_mesh(mesh, source_name, co, &conditioned, &cr);
+    if (cs.is_ok()) {
+      input = &conditioned;
+      auto& c = job.stats.conditioning;
+      c.welded_vertices = cr.welded_vertices;
+      c.degenerate_faces = cr.degenerate_faces;
+      c.duplicate_faces = cr.duplicate_faces;
+      c.nonmanifold_edges = cr.nonmanifold_edges;
+      c.split_vertices = cr.split_vertices;
+      c.flipped_faces = cr.flipped_faces;
+      c.orientation_cuts = cr.orientation_cuts;
+    }  // else: validation names the defect (bad indices, non-finite coordinates)
+  }
+  Status s = enc::validate_mesh(*input, source_name, vo, &job.mesh, &report);
   if (!s.is_ok()) {
     s = Status(s.code(), "frame " + std::to_string(job.frame) + ": " + s.message());
     m.set_error(s);

@@ -47,6 +47,16 @@ struct FrameStats {
   double temporal_mse_8bit = -1;
   std::string source_name;
   std::string warnings;  // validation warnings (repairs, dropped components), "" if none
+  // Input conditioning (EncoderOptions::condition) on this frame.
+  struct Conditioning {
+    int welded_vertices = 0;    // coincident boundary vertices merged
+    int degenerate_faces = 0;   // faces with a repeated vertex (after welding) removed
+    int duplicate_faces = 0;    // faces repeating an earlier face's vertex set removed
+    int nonmanifold_edges = 0;  // edges with more than two faces, split
+    int split_vertices = 0;     // vertex copies made so that each vertex has one fan of faces
+    int flipped_faces = 0;      // faces reoriented to agree with their neighbours
+    int orientation_cuts = 0;   // edges cut open in a non-orientable component
+  } conditioning;
 };
 
 struct EncoderOptions {
@@ -81,6 +91,14 @@ struct EncoderOptions {
   // Hausdorff (first 30 frames, unquantized: 0.80% vs 0.99% with 2 and 0.83% with 8).
   int stretch_iterations = 3;
   bool largest_component = false;  // keep only the largest component of each frame
+  // Input conditioning before validation: weld coincident boundary vertices (atlas seams), drop
+  // degenerate and duplicate faces, split non-manifold edges and vertices, orient consistently.
+  // The surface does not move; a clean manifold input is passed through unchanged. Counted in
+  // FrameStats::conditioning. false: such defects are errors (or validation's own repairs).
+  bool condition = true;
+  // Boundary vertices closer than this fraction of the bounding-box diagonal are welded too
+  // (0 = exactly coincident ones only). 0..0.01.
+  double weld_tolerance = 0;
   uint32_t fps_num = 30, fps_den = 1;
   int threads = 2;  // 1: everything on the caller's thread; >= 2: the caller's thread builds
                     // cut graphs while `threads` chart threads chart up to 4 frames ahead and
