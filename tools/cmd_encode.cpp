@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -58,6 +59,8 @@ const char kHelp[] =
     "  --preset NAME          x264 preset, ultrafast..veryslow (default veryslow)\n"
     "  --mb-offsets S         --qp mode: finer quantizer where 3D samples lie far apart (limb\n"
     "                         tips), S = 0..20 qp per doubling of the step (default 5; 0 = off)\n"
+    "  -v, --verbose          one line per frame: vertices, repairs, why a new layout started\n"
+    "                         (default: repairs and layout reasons summed once at the end)\n"
     "  -h, --help             this help\n"
     "\n"
     "A progress bar with frames/s and ETA is drawn on a terminal (plain lines otherwise); the\n"
@@ -77,6 +80,7 @@ int cmd_encode(int argc, char** argv) {
              {"--no-temporal", nullptr},
              {"--largest-component", nullptr},
              {"--no-condition", nullptr},
+             {"--verbose", nullptr, "-v"},
              {"--weld-tolerance", "T"},
              {"--no-hold-map", nullptr},
              {"--track-radius", "R"},
@@ -191,14 +195,62 @@ int cmd_encode(int argc, char** argv) {
 
   Progress progress("encode", long(inputs.size()));
   std::mutex warn_mutex;
+  const bool verbose = args.flag("--verbose");
+  // Repairs and layout reasons are summed over the sequence and said once at the end; -v says
+  // them per frame as well.
+  struct Repair {
+    int frames = 0;
+    std::string first;  // "frame N (file): the first frame's words"
+  };
+  std::map<std::string, Repair> repairs;  // by the warning's words without its numbers
+  std::map<std::string, int> layout_reasons;
+  FrameStats::Conditioning conditioned;
+  int frames_conditioned = 0;
   o.progress = [&](const FrameStats& s) {
-    if (!s.warnings.empty()) {
-      std::lock_guard<std::mutex> lock(warn_mutex);
-      progress.finish();
-      std::fprintf(stderr, "warning: %s: %s\n", s.source_name.c_str(), s.warnings.c_str());
+    std::lock_guard<std::mutex> lock(warn_mutex);
+    const auto& c = s.conditioning;
+    const int changes = c.welded_vertices + c.degenerate_faces + c.duplicate_faces +
+                        c.nonmanifold_edges + c.split_vertices + c.flipped_faces +
+                        c.orientation_cuts;
+    frames_conditioned += changes > 0;
+    conditioned.welded_vertices += c.welded_vertices;
+    conditioned.degenerate_faces += c.degenerate_faces;
+    conditioned.duplicate_faces += c.duplicate_faces;
+    conditioned.nonmanifold_edges += c.nonmanifold_edges;
+    conditioned.split_vertices += c.split_vertices;
+    conditioned.flipped_faces += c.flipped_faces;
+    conditioned.orientation_cuts += c.orientation_cuts;
+    if (s.new_layout) ++layout_reasons[s.layout_change];
+    for (size_t b = 0; b < s.warnings.size();) {
+      size_t e = s.warnings.find("; ", b);
+      if (e == std::string::npos) e = s.warnings.size();
+      const std::string item = s.warnings.substr(b, e - b);
+      b = e + 2;
+      std::string key;
+      int depth = 0;
+      for (char ch : item) {
+        depth += ch == '(';
+        if (depth == 0 && !(ch >= '0' && ch <= '9')) key += ch;
+        depth -= ch == ')' && depth > 0;
+      }
+      std::string words;  // the key with its runs of blanks made one
+      for (char ch : key)
+        if (ch != ' ' || (!words.empty() && words.back() != ' ')) words += ch;
+      while (!words.empty() && words.back() == ' ') words.pop_back();
+      Repair& r = repairs[words];
+      if (r.frames++ == 0)
+        r.first = "frame " + std::to_string(s.frame) + " (" + s.source_name + "): " + item;
     }
-    progress.update(s.frame + 1, std::to_string(s.vertices) + " vertices" +
-                                     (s.new_layout ? ", new layout" : ""));
+    if (verbose) {
+      progress.finish();
+      std::fprintf(stderr, "frame %d: %s: %d vertices%s%s%s%s\n", s.frame, s.source_name.c_str(),
+                   s.vertices, s.new_layout ? ", new layout: " : "",
+                   s.new_layout ? s.layout_change.c_str() : "", s.warnings.empty() ? "" : "; ",
+                   s.warnings.c_str());
+    }
+    progress.update(s.frame + 1,
+                    std::to_string(s.vertices) + " vertices" +
+                        (s.new_layout ? ", new layout (" + s.layout_change + ")" : ""));
   };
   auto created = Encoder::create(o, sink.sink(), sink.patch());
   check(created.status());
@@ -211,6 +263,20 @@ int cmd_encode(int argc, char** argv) {
   if (!sink.close()) fail(kExitIo, "cannot write '" + out + "'");
   progress.finish();
   keep_output = true;
+  if (frames_conditioned > 0) {
+    const auto& c = conditioned;
+    std::fprintf(stderr,
+                 "note: input conditioning changed %d of %zu frames (--no-condition to refuse "
+                 "them instead): %d coincident boundary vertices welded, %d degenerate and %d "
+                 "duplicate faces removed, %d non-manifold edges split, %d vertex copies for "
+                 "non-manifold vertices, %d faces reoriented, %d edges cut (non-orientable)\n",
+                 frames_conditioned, inputs.size(), c.welded_vertices, c.degenerate_faces,
+                 c.duplicate_faces, c.nonmanifold_edges, c.split_vertices, c.flipped_faces,
+                 c.orientation_cuts);
+  }
+  for (const auto& [key, r] : repairs)
+    std::fprintf(stderr, "warning: %d of %zu frames: %s (first: %s)\n", r.frames, inputs.size(),
+                 key.c_str(), r.first.c_str());
 
   const EncoderSummary& sum = encoder->summary();
   const uint64_t bytes = file_size(out);
@@ -218,6 +284,12 @@ int cmd_encode(int argc, char** argv) {
   std::printf("encode: %d frames -> %s: %s (%llu bytes), %d segment(s), %d layout(s)\n", sum.frames,
               out.c_str(), human_bytes(bytes).c_str(), static_cast<unsigned long long>(bytes),
               sum.segments, sum.layouts);
+  if (!layout_reasons.empty()) {
+    std::string why;
+    for (const auto& [reason, n] : layout_reasons)
+      why += (why.empty() ? "" : ", ") + reason + " " + std::to_string(n);
+    std::printf("  new layouts by reason: %s\n", why.c_str());
+  }
   // Bytes per tier as `giv info` counts them (H.264 bytes, without chunk framing).
   const GivFile written = parse_giv(read_file(out));
   for (size_t t = 0; t < o.tiers.size(); ++t) {

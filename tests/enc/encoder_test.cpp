@@ -848,6 +848,7 @@ TEST(Encoder, FoldingRefinedFrameFallsBackToTheInput) {
   EncoderOptions o = fresh_cut_test_options();
   o.refine_vertices = EncoderOptions().refine_vertices;
   o.largest_component = true;
+  o.condition = false;  // the case is the largest atlas island of the frames as stored
   std::vector<FrameStats> folded, fixed;
   o.fresh_cut_flips = 0;  // no fold rule: the refined chart as it is
   encode_collecting(o, in, &folded);

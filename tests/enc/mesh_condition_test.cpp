@@ -6,6 +6,7 @@
 
 #include "mesh_topology.hpp"
 #include "mesh_validate.hpp"
+#include "test_data.hpp"
 
 namespace giv::enc {
 namespace {
@@ -195,6 +196,27 @@ TEST(MeshCondition, BadInputIsReportedNotConditioned) {
   m.V[0][1] = std::nan("");
   EXPECT_EQ(condition_mesh(m, "bad.ply", ConditionOptions(), &out, nullptr).code(),
             StatusCode::kBadMesh);
+}
+
+// Real capture: tvmc-dancer as stored is 12-39 atlas islands per frame; conditioned, every frame
+// is one piece that validation takes with its default options.
+TEST(MeshCondition, RealCaptureBecomesOnePiece) {
+  const std::string dir = testdata::data_dir() + "/tvmc-dancer";
+  std::vector<TriMesh> in;
+  if (!testdata::read_frames(dir, 0, 3, &in)) GTEST_SKIP() << "no data in " << dir;
+  for (size_t k = 0; k < in.size(); ++k) {
+    ASSERT_GT(topo_of(in[k]).components.size(), 10u) << "frame " << k << " is no longer atlased";
+    TriMesh out;
+    ConditionReport r;
+    ASSERT_TRUE(condition_mesh(in[k], "dancer", ConditionOptions(), &out, &r).is_ok());
+    EXPECT_GT(r.welded_vertices, 500) << r.summary();
+    ValidationReport vr;
+    TriMesh valid;
+    EXPECT_TRUE(validate_mesh(out, "dancer", ValidationOptions(), &valid, &vr).is_ok())
+        << vr.summary("dancer");
+    EXPECT_EQ(vr.component_faces.size(), 1u);
+    EXPECT_GT(valid.V.size(), 19000u);
+  }
 }
 
 }  // namespace
