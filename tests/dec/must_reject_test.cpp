@@ -58,7 +58,10 @@ TEST(MustReject, EveryFileGivesItsExactStatus) {
   const giv::conf::Json& cases = j["cases"];
   ASSERT_GT(cases.size(), 40u);
   for (size_t i = 0; i < cases.size(); ++i) {
-    const std::string id = cases[i]["id"].str, want = cases[i]["status"].str;
+    const std::string id = cases[i]["id"].str;
+    // Layer "video" (wrong tile geometry): the container and metadata are fine; the picture is
+    // refused at reconstruction, which giv_conformance --must-reject checks with libavcodec.
+    const std::string want = cases[i]["layer"].str == "video" ? "GIV_OK" : cases[i]["status"].str;
     const auto f = read(dir / (id + ".giv"));
     EXPECT_EQ(giv_status_name(decode(f, false)), want) << id << " (one push)";
     EXPECT_EQ(giv_status_name(decode(f, true)), want) << id << " (byte by byte, bounded)";
