@@ -12,3 +12,6 @@ if(TARGET giv_enc)
   add_executable(giv_capture_encoder capture_encoder.cpp)
   target_link_libraries(giv_capture_encoder PRIVATE giv::enc)
 endif()
+
+# examples/web: the browser player (libdec in WebAssembly, WebCodecs, WebGL2).
+add_subdirectory(web)

@@ -7,7 +7,11 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${GIV_BUILD_DIR:-build}
 JOBS=${GIV_JOBS:-$(nproc)}
 pkgs=(cmake g++ clang pkg-config libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libopenmesh-dev
-      libavcodec-dev libavutil-dev libx264-dev libzstd-dev zstd ffmpeg python3 libclang-rt-14-dev)
+      libavcodec-dev libavutil-dev libx264-dev libzstd-dev zstd ffmpeg python3 libclang-rt-14-dev
+      chromium emscripten nodejs)
+# npm (the browser tests install puppeteer-core with it): Debian's package, unless a nodejs that
+# bundles npm (e.g. nodesource's, which conflicts with Debian's npm) is installed already.
+command -v npm >/dev/null || pkgs+=(npm)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

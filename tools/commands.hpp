@@ -10,6 +10,7 @@ int cmd_info(int argc, char** argv);
 int cmd_verify(int argc, char** argv);
 int cmd_synth(int argc, char** argv);
 int cmd_compare(int argc, char** argv);
+int cmd_serve(int argc, char** argv);
 
 }  // namespace giv::cli
 

@@ -25,6 +25,7 @@ const char kHelp[] =
     "watertightness\n"
     "  synth    -o DIR [options]                write the built-in synthetic 3D video\n"
     "  compare  A B [--json]                    distance between two meshes or two frame folders\n"
+    "  serve    DIR [--port N]                  HTTP server (range requests) for the web player\n"
     "\n";
 
 }  // namespace
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
     run = cmd_synth;
   else if (cmd == "compare")
     run = cmd_compare;
+  else if (cmd == "serve")
+    run = cmd_serve;
   if (!run) {
     std::fprintf(stderr, "giv: unknown command '%s' (see 'giv --help')\n", cmd.c_str());
     return kExitUsage;
