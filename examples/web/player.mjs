@@ -31,7 +31,7 @@ function mul(a, b) {
 const BACKGROUND = [0.125, 0.141, 0.157];
 class Renderer {
   constructor(cv) {
-    const gl = this.gl = cv.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true });
+    const gl = this.gl = cv.getContext('webgl2', { antialias: false });
     if (!gl) throw new Error('WebGL2 is not available in this browser');
     const vs = `#version 300 es
       layout(location=0) in vec3 p; layout(location=1) in vec3 n;
@@ -120,8 +120,10 @@ class Renderer {
     gl.bindVertexArray(this.vao);
     gl.drawElements(gl.TRIANGLES, this.count, gl.UNSIGNED_INT, 0);
   }
-  // 1 where a pixel differs from the background (rows top to bottom).
+  // 1 where a pixel differs from the background (rows top to bottom). Draws first: the drawing
+  // buffer is not preserved after it is shown.
   readMask() {
+    this.draw();
     const gl = this.gl, w = canvas.width, h = canvas.height;
     const px = new Uint8Array(4 * w * h);
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
@@ -250,7 +252,7 @@ class Player {
     this.drawMs = (this.drawMs || 0) * 0.9 + 0.1 * (t - d0);
     this.drawTimes.push(t);
     if (!this.firstFrame) this.firstFrame = { t, bytesFetched: shown.stats.bytesFetched, size: shown.stats.size };
-    this.log.push({ frame: shown.frame, tier: shown.tier, segment: shown.segment, vertexCount: shown.vertexCount, t, timing: shown.timing, recv: shown.recv });
+    this.log.push({ frame: shown.frame, tier: shown.tier, segment: shown.segment, vertexCount: shown.vertexCount, t, timing: shown.timing, recv: shown.recv, drawMs: t - d0 });
     $('seek').value = String(shown.frame);
   }
   // Paused after opening or seeking: show the first frame there (a poster), then wait.

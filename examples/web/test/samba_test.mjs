@@ -34,6 +34,9 @@ try {
   const n = s.log.length;
   const fps = n > 1 ? (1000 * (n - 1)) / (s.log[n - 1].t - s.log[0].t) : 0;
   check(n === s.info.frameCount, `all ${s.info.frameCount} frames shown (${n})`, failures);
+  const mean = (f) => s.log.reduce((a, e) => a + f(e), 0) / Math.max(1, n);
+  const load = fs.readFileSync('/proc/loadavg', 'utf8').split(' ')[0];
+  console.log(`MEASURE draw ${mean((e) => e.drawMs).toFixed(2)} ms/frame on the main thread (upload + WebGL2 on SwiftShader), worker latency decode->mesh ${mean((e) => e.timing.latencyMs).toFixed(1)} ms, load average ${load}`);
   console.log(`MEASURE pipeline_fps ${fps.toFixed(1)} (decode + reconstruct + draw of ${n} frames, 128x128, in headless Chromium; reconstruct ${s.stats.reconstructMs.toFixed(3)} ms/frame, picture copy ${s.stats.copyMs.toFixed(3)} ms/frame)`);
   // The target is 30 frames/s (issue 19); on a machine shared with other jobs the figure drops,
   // so the test fails only below GIV_WEB_MIN_FPS (default 5: a broken pipeline) and says so.
