@@ -23,7 +23,7 @@ endif()
 
 # Non-benchmark helpers for the scripts (bench/run.sh, bench/rd.py).
 if(TARGET giv_enc AND TARGET giv_dec_avcodec)
-  add_executable(giv-bench giv_bench_tool.cpp)
+  add_executable(giv-bench giv_bench_tool.cpp mesh_render.cpp)
   target_link_libraries(giv-bench PRIVATE giv_enc giv_dec_avcodec giv_metrics)
 endif()
 
@@ -33,4 +33,12 @@ if(TARGET giv-bench AND GIV_BUILD_TESTS)
            COMMAND giv-bench encode ${CMAKE_CURRENT_SOURCE_DIR} unused.giv --qp 30 --gopp 3)
   set_tests_properties(bench_tool_refuses_unknown_options PROPERTIES LABELS cli
                        PASS_REGULAR_EXPRESSION "unknown option or missing value: '--gopp'")
+endif()
+
+# giv-bench render writes a valid PNG of a frame and its decode, and shows reversed faces.
+if(TARGET giv-bench AND TARGET giv AND GIV_BUILD_TESTS)
+  add_test(NAME bench_render
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render_test.sh $<TARGET_FILE:giv-bench>
+                   $<TARGET_FILE:giv> ${CMAKE_CURRENT_BINARY_DIR}/bench_render)
+  set_tests_properties(bench_render PROPERTIES LABELS cli TIMEOUT 300)
 endif()

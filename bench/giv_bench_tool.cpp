@@ -9,8 +9,19 @@
 //   giv-bench decode FILE.giv [--tier T] [--repeat R]
 //       Decodes every frame of one tier in memory (libdec + libavcodec adapter, reconstruction
 //       included, no file output) and reports frames/s (best of R runs).
+//   giv-bench budget DIR [--tiers 128] [--qp 30] [--bits 10] [--frames N] [--samples N]
+//       The error budget per frame (bench/README.md): the sequence is encoded in memory twice,
+//       --lossless and at --qp, both decoded (tier 0), and each frame measured: sampling floor
+//       (input vs lossless), quantization step of the bit depth (from the lossless samples),
+//       coding term (input vs coded minus the floor; and lossless vs coded directly), with D2
+//       and the normal deviation of both decodes, and the encoder's resample_error.
+//   giv-bench render OUT.png SRC [SRC...] [--frame K] [--tier T] [--size W,H] [--view AZ,EL]
+//       Pictures SRC side by side (one camera, fitted to the first): a mesh file, a folder of
+//       frames (frame K in natural order) or a .giv file (tier T, frame K, decoded in memory).
+//       Flat Lambert shading; triangles seen from behind are red. Prints pixel counts as JSON.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -24,6 +35,9 @@
 #include "../libenc/src/mesh_io.hpp"
 #include "giv/encoder.hpp"
 #include "giv_dec_avcodec.h"
+#include "mesh_metrics.hpp"
+#include "mesh_read.hpp"
+#include "mesh_render.hpp"
 #include "natural_order.hpp"
 
 namespace fs = std::filesystem;
@@ -239,13 +253,257 @@ int cmd_decode(int argc, char** argv) {
   return 0;
 }
 
+std::vector<std::string> frame_files(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".ply" || e.path().extension() == ".obj")
+      files.push_back(e.path().string());
+  std::sort(files.begin(), files.end(), giv::metrics::natural_less);
+  return files;
+}
+
+giv::metrics::Mesh to_metrics(const giv_avc_mesh& m) {
+  giv::metrics::Mesh out;
+  out.V.resize(m.vertex_count);
+  for (uint32_t i = 0; i < m.vertex_count; ++i)
+    out.V[i] = {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
+  out.F.resize(m.triangle_count);
+  for (uint32_t i = 0; i < m.triangle_count; ++i)
+    out.F[i] = {int(m.indices[3 * i]), int(m.indices[3 * i + 1]), int(m.indices[3 * i + 2])};
+  return out;
+}
+
+// Every frame of tier `tier` of an in-memory .giv file, in presentation order.
+bool decode_all(const std::vector<uint8_t>& data, uint32_t tier,
+                std::vector<giv::metrics::Mesh>* out, std::string* error) {
+  giv_avc_file* file = nullptr;
+  if (giv_avc_file_open_memory(data.data(), data.size(), tier, nullptr, &file) != GIV_OK) {
+    *error = std::string("open failed: ") + giv_avc_open_error();
+    return false;
+  }
+  giv_avc_mesh m;
+  giv_status st;
+  while ((st = giv_avc_file_next(file, &m)) == GIV_OK) out->push_back(to_metrics(m));
+  if (st != GIV_END_OF_STREAM) *error = std::string("decode failed: ") + giv_avc_file_error(file);
+  giv_avc_file_close(&file);
+  return st == GIV_END_OF_STREAM;
+}
+
+// Encodes `frames` into memory with `o`; per-frame stats in *stats (frame order).
+bool encode_memory(giv::EncoderOptions o, const std::vector<giv::enc::TriMesh>& frames,
+                   const std::vector<std::string>& names, std::vector<uint8_t>* out,
+                   std::vector<giv::FrameStats>* stats, std::string* error) {
+  std::mutex mu;
+  o.frame_count_hint = uint32_t(frames.size());
+  o.progress = [&](const giv::FrameStats& s) {
+    std::lock_guard<std::mutex> lock(mu);
+    stats->push_back(s);
+  };
+  auto sink = [&](const uint8_t* d, size_t n) {
+    out->insert(out->end(), d, d + n);
+    return true;
+  };
+  auto patch = [&](uint64_t off, const uint8_t* d, size_t n) {
+    if (off + n > out->size()) return false;
+    std::copy(d, d + n, out->begin() + long(off));
+    return true;
+  };
+  auto enc = giv::Encoder::create(o, sink, patch);
+  if (!enc.is_ok()) {
+    *error = enc.status().message();
+    return false;
+  }
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const giv::Status st = enc.value()->add_frame(frames[i], names[i]);
+    if (!st.is_ok()) {
+      *error = st.message();
+      return false;
+    }
+  }
+  const giv::Status st = enc.value()->finish();
+  if (!st.is_ok()) *error = st.message();
+  std::sort(stats->begin(), stats->end(), [](auto& a, auto& b) { return a.frame < b.frame; });
+  return st.is_ok();
+}
+
+// Smallest positive gap between distinct coordinate values of one axis, over the three axes: the
+// quantization step of a bit-exact decode (adjacent levels occur among thousands of samples).
+double quantization_step(const giv::metrics::Mesh& m) {
+  double best = INFINITY;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> c;
+    for (const auto& v : m.V) c.push_back(v[k]);
+    std::sort(c.begin(), c.end());
+    c.erase(std::unique(c.begin(), c.end()), c.end());
+    for (size_t i = 1; i < c.size(); ++i) best = std::min(best, c[i] - c[i - 1]);
+  }
+  return best;
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+int cmd_budget(int argc, char** argv) {
+  if (argc < 3) return 2;
+  if (!options_known(argc, argv, 3, {"--tiers", "--qp", "--bits", "--frames", "--samples"}, {}))
+    return 2;
+  std::vector<std::string> files = frame_files(argv[2]);
+  const int limit = std::atoi(arg(argc, argv, "--frames", "0"));
+  if (limit > 0 && int(files.size()) > limit) files.resize(size_t(limit));
+  std::vector<giv::enc::TriMesh> frames(files.size());
+  std::vector<giv::metrics::Mesh> inputs(files.size());
+  for (size_t i = 0; i < files.size(); ++i) {
+    std::string err;
+    const giv::Status st = giv::enc::read_mesh(files[i], &frames[i]);
+    if (!st.is_ok() || !giv::metrics::read_mesh(files[i], &inputs[i], &err)) {
+      std::fprintf(stderr, "giv-bench budget: %s: %s\n", files[i].c_str(),
+                   st.is_ok() ? err.c_str() : st.message().c_str());
+      return 3;
+    }
+  }
+  giv::EncoderOptions o;
+  o.tiers = {std::atoi(arg(argc, argv, "--tiers", "128"))};
+  o.qp = std::atoi(arg(argc, argv, "--qp", "30"));
+  o.bit_depth = std::atoi(arg(argc, argv, "--bits", "10"));
+  giv::EncoderOptions lossless = o;
+  lossless.lossless = true;
+  std::vector<uint8_t> file_l, file_c;
+  std::vector<giv::FrameStats> stats_l, stats_c;
+  std::vector<giv::metrics::Mesh> dec_l, dec_c;
+  std::string err;
+  if (!encode_memory(lossless, frames, files, &file_l, &stats_l, &err) ||
+      !encode_memory(o, frames, files, &file_c, &stats_c, &err) ||
+      !decode_all(file_l, 0, &dec_l, &err) || !decode_all(file_c, 0, &dec_c, &err)) {
+    std::fprintf(stderr, "giv-bench budget: %s\n", err.c_str());
+    return 1;
+  }
+  if (dec_l.size() != files.size() || dec_c.size() != files.size()) {
+    std::fprintf(stderr, "giv-bench budget: %zu frames in, %zu / %zu decoded\n", files.size(),
+                 dec_l.size(), dec_c.size());
+    return 1;
+  }
+  giv::metrics::Options mo;
+  mo.samples = std::atoll(arg(argc, argv, "--samples", "20000"));
+  std::printf(
+      "{\"tier\": %d, \"qp\": %d, \"bits\": %d, \"bytes_lossless\": %zu, \"bytes\": %zu, "
+      "\"frames\": [\n",
+      o.tiers[0], o.qp, o.bit_depth, file_l.size(), file_c.size());
+  double s_floor = 0, s_total = 0, s_code = 0, m_floor = 0, m_total = 0;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const giv::metrics::Report fl = giv::metrics::compare(inputs[i], dec_l[i], mo);
+    const giv::metrics::Report to = giv::metrics::compare(inputs[i], dec_c[i], mo);
+    giv::metrics::Report lc = giv::metrics::compare(dec_l[i], dec_c[i], mo);
+    const double rel = fl.diag > 0 ? lc.diag / fl.diag : 1;  // lossless vs coded, on input's diag
+    const double step = quantization_step(dec_l[i]) / fl.diag;
+    std::printf(
+        "  {\"frame\": %zu, \"floor_hausdorff\": %s, \"floor_rms\": %s, \"floor_d2_psnr\": %s, "
+        "\"floor_normal_deg\": %s, \"floor_normal_wrong\": %s, \"quant_step\": %s, "
+        "\"quant_bound\": %s, \"quant_rms\": %s, \"hausdorff\": %s, \"rms\": %s, \"d2_psnr\": %s, "
+        "\"normal_deg\": %s, \"normal_wrong\": %s, \"coding_hausdorff\": %s, \"coding_rms\": %s, "
+        "\"lossless_vs_coded_hausdorff\": %s, \"lossless_vs_coded_rms\": %s, "
+        "\"resample_error\": %s, \"new_layout\": %d}%s\n",
+        i, num(fl.hausdorff).c_str(), num(fl.rms).c_str(), num(fl.d2_psnr).c_str(),
+        num(fl.normals.mean_deg).c_str(), num(fl.normals.wrong_fraction).c_str(), num(step).c_str(),
+        num(step * std::sqrt(3.0) / 2).c_str(), num(step / 2).c_str(), num(to.hausdorff).c_str(),
+        num(to.rms).c_str(), num(to.d2_psnr).c_str(), num(to.normals.mean_deg).c_str(),
+        num(to.normals.wrong_fraction).c_str(), num(to.hausdorff - fl.hausdorff).c_str(),
+        num(std::sqrt(std::max(0.0, to.rms * to.rms - fl.rms * fl.rms))).c_str(),
+        num(lc.hausdorff * rel).c_str(), num(lc.rms * rel).c_str(),
+        num(i < stats_c.size() ? stats_c[i].resample_error : NAN).c_str(),
+        i < stats_c.size() ? int(stats_c[i].new_layout) : 0, i + 1 < files.size() ? "," : "");
+    std::fflush(stdout);
+    s_floor += fl.hausdorff, s_total += to.hausdorff, s_code += to.hausdorff - fl.hausdorff;
+    m_floor = std::max(m_floor, fl.hausdorff), m_total = std::max(m_total, to.hausdorff);
+  }
+  const double n = double(files.size());
+  std::printf(
+      "], \"summary\": {\"floor_hausdorff_mean\": %s, \"floor_hausdorff_max\": %s, "
+      "\"hausdorff_mean\": %s, \"hausdorff_max\": %s, \"coding_hausdorff_mean\": %s}}\n",
+      num(s_floor / n).c_str(), num(m_floor).c_str(), num(s_total / n).c_str(),
+      num(m_total).c_str(), num(s_code / n).c_str());
+  return 0;
+}
+
+int cmd_render(int argc, char** argv) {
+  if (argc < 4) return 2;
+  int first_option = 3;
+  while (first_option < argc && std::string(argv[first_option]).rfind("--", 0) != 0) ++first_option;
+  if (!options_known(argc, argv, first_option, {"--frame", "--tier", "--size", "--view"}, {}))
+    return 2;
+  const int frame = std::atoi(arg(argc, argv, "--frame", "0"));
+  const uint32_t tier = uint32_t(std::atoi(arg(argc, argv, "--tier", "0")));
+  giv::bench::View view;
+  std::sscanf(arg(argc, argv, "--size", "320,400"), "%d,%d", &view.width, &view.height);
+  std::sscanf(arg(argc, argv, "--view", "30,15"), "%lf,%lf", &view.azimuth_deg,
+              &view.elevation_deg);
+  if (view.width < 8 || view.height < 8 || view.width > 4096 || view.height > 4096) {
+    std::fprintf(stderr, "giv-bench render: --size W,H must be 8..4096\n");
+    return 2;
+  }
+  std::vector<giv::metrics::Mesh> meshes;
+  for (int i = 3; i < first_option; ++i) {
+    std::string src = argv[i], err;
+    giv::metrics::Mesh m;
+    if (fs::is_directory(src)) {
+      const std::vector<std::string> files = frame_files(src);
+      if (frame < 0 || size_t(frame) >= files.size()) {
+        std::fprintf(stderr, "giv-bench render: '%s' has %zu frames, no frame %d\n", src.c_str(),
+                     files.size(), frame);
+        return 3;
+      }
+      src = files[size_t(frame)];
+    } else if (fs::path(src).extension() == ".giv") {
+      std::ifstream in(src, std::ios::binary);
+      const std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)),
+                                      std::istreambuf_iterator<char>());
+      std::vector<giv::metrics::Mesh> all;
+      if (!decode_all(data, tier, &all, &err) || frame < 0 || size_t(frame) >= all.size()) {
+        std::fprintf(stderr, "giv-bench render: '%s': %s\n", src.c_str(),
+                     err.empty() ? "no such frame" : err.c_str());
+        return 3;
+      }
+      meshes.push_back(std::move(all[size_t(frame)]));
+      continue;
+    }
+    if (!giv::metrics::read_mesh(src, &m, &err)) {
+      std::fprintf(stderr, "giv-bench render: %s\n", err.c_str());
+      return 3;
+    }
+    meshes.push_back(std::move(m));
+  }
+  const giv::bench::Camera cam = giv::bench::fit_camera(meshes[0], view);
+  std::vector<giv::bench::Image> panels;
+  std::string counts;
+  for (const auto& m : meshes) {
+    panels.push_back(giv::bench::render(m, cam));
+    counts += std::string(counts.empty() ? "" : ", ") +
+              "{\"front\": " + std::to_string(panels.back().front_pixels) +
+              ", \"back\": " + std::to_string(panels.back().back_pixels) + "}";
+  }
+  const giv::bench::Image img = giv::bench::side_by_side(panels);
+  if (!giv::bench::write_png(argv[2], img)) {
+    std::fprintf(stderr, "giv-bench render: cannot write '%s'\n", argv[2]);
+    return 3;
+  }
+  std::printf("{\"ok\": true, \"png\": \"%s\", \"width\": %d, \"height\": %d, \"panels\": [%s]}\n",
+              argv[2], img.width, img.height, counts.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string cmd = argc > 1 ? argv[1] : "";
   if (cmd == "encode") return cmd_encode(argc, argv);
   if (cmd == "decode") return cmd_decode(argc, argv);
+  if (cmd == "budget") return cmd_budget(argc, argv);
+  if (cmd == "render") return cmd_render(argc, argv);
   std::fprintf(stderr,
-               "usage: giv-bench encode DIR OUT.giv [...] | giv-bench decode FILE.giv [...]\n");
+               "usage: giv-bench encode DIR OUT.giv [...] | decode FILE.giv [...] | budget DIR "
+               "[...] | render OUT.png SRC... [...]\n");
   return 2;
 }

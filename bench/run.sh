@@ -1,14 +1,25 @@
 #!/bin/sh
 # The whole GIV benchmark in one command; writes the report into a folder.
 #   bench/run.sh [OUT_DIR]        (default: bench-report-YYYYmmdd-HHMM in the current directory)
+#   bench/run.sh draco-rd [OUT_DIR]   only the full-length RD against Draco (bench/draco_rd.py),
+#                                     from a clean build: STAGES="build draco-rd"
+#   bench/run.sh render [OUT_DIR]     only the pictures (bench/render.sh): STAGES="build render"
 # Environment: GIV_DATA (default ../shared/data relative to the repo), BUILD (default build-bench),
 #   RD_FRAMES (frames per sequence in the RD sweep, default 10), RD_SAMPLES (surface samples per
-#   mesh, default 30000), STAGES (default "build test paper rd gbench meshlab report").
+#   mesh, default 30000), STAGES (default "build test paper rd gbench meshlab report"; also
+#   "draco-rd" and "render"), RD_MAX_FRAMES (draco-rd: cut every sequence to N frames, default 0 =
+#   all frames).
 # Needs: cmake, a C++17 compiler, Google Benchmark, GoogleTest, draco_encoder/draco_decoder,
 #   ctmconv, zstd, meshlabserver + xvfb-run, /usr/bin/time, /usr/bin/python3 with matplotlib.
 # Heavy steps run one at a time under nice; speeds are compared as ratios measured in this run.
 set -eu
 REPO=$(cd "$(dirname "$0")/.." && pwd)
+case "${1:-}" in
+  draco-rd | render)
+    STAGES=${STAGES:-build $1}
+    shift
+    ;;
+esac
 OUT=${1:-bench-report-$(date +%Y%m%d-%H%M)}
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
@@ -25,8 +36,12 @@ log() { echo "[run.sh $(date +%H:%M:%S)] $*" >&2; }
 if has build; then
   log "build ($BUILD)"
   cmake -S "$REPO" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >"$OUT/build.log" 2>&1
-  nice cmake --build "$BUILD" -j2 --target giv giv-metrics giv-bench giv_metrics_tests \
-    bench_metadata bench_encoder_stages bench_reconstruct bench_zstd >>"$OUT/build.log" 2>&1
+  if has paper || has rd || has gbench || has meshlab; then
+    nice cmake --build "$BUILD" -j2 --target giv giv-metrics giv-bench giv_metrics_tests \
+      bench_metadata bench_encoder_stages bench_reconstruct bench_zstd >>"$OUT/build.log" 2>&1
+  else
+    nice cmake --build "$BUILD" -j2 --target giv giv-metrics giv-bench >>"$OUT/build.log" 2>&1
+  fi
 fi
 if has test; then
   log "metrics unit tests"
@@ -50,6 +65,21 @@ if has rd; then
   log "rate-distortion sweep ($RD_FRAMES frames per sequence)"
   $PY "$REPO/bench/rd.py" --build "$BUILD" --out "$OUT" --frames "$RD_FRAMES" \
     --samples "$RD_SAMPLES" --retry-largest-component 2>"$OUT/rd.log"
+fi
+if has draco-rd; then
+  if ! command -v draco_encoder >/dev/null || ! command -v draco_decoder >/dev/null; then
+    echo "run.sh: draco-rd needs draco_encoder/draco_decoder: apt-get install draco" >&2
+    exit 1
+  fi
+  log "full-length RD against Draco (every frame of every sequence; hours on a shared machine)"
+  RD_SAMPLES=${RD_SAMPLES_DRACO:-10000}
+  nice -n 10 $PY "$REPO/bench/draco_rd.py" --build "$BUILD" --out "$OUT" --samples "$RD_SAMPLES" \
+    --max-frames "${RD_MAX_FRAMES:-0}" 2>"$OUT/draco_rd.log"
+  log "draco-rd: $OUT/draco_rd.md, $OUT/plots/draco_rd_*.png"
+fi
+if has render; then
+  log "pictures (bench/render.sh)"
+  BUILD="$BUILD" sh "$REPO/bench/render.sh" "$OUT/render" >"$OUT/render.log" 2>&1
 fi
 if has gbench; then
   log "Google Benchmark programs"

@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < ra.size(); i += every) a2.push_back(ra[i]), b2.push_back(rb[i]);
     ra.swap(a2), rb.swap(b2);
   }
-  double sh = 0, smean = 0, srms2 = 0, sms = 0, maxh = 0;
+  double sh = 0, smean = 0, srms2 = 0, sms = 0, sms2 = 0, sms_m = 0, sms2_m = 0, maxh = 0;
+  double snd = 0, snw = 0, snvd = 0, snvw = 0;
   std::printf("{\"samples_per_surface\": %lld, \"frames\": [\n",
               static_cast<long long>(opt.samples));
   for (size_t i = 0; i < ra.size(); ++i) {
@@ -122,22 +123,39 @@ int main(int argc, char** argv) {
         "  {\"ref\": \"%s\", \"dec\": \"%s\", \"diag\": %s, \"hausdorff\": %s, \"hausdorff_ab\": "
         "%s, "
         "\"hausdorff_ba\": %s, \"mean\": %s, \"rms\": %s, \"rms_ab\": %s, \"rms_ba\": %s, "
-        "\"d1_mse\": %s, \"d1_psnr\": %s, \"peak\": %s}%s\n",
+        "\"d1_mse\": %s, \"d1_psnr\": %s, \"peak\": %s, \"d2_mse\": %s, \"d2_psnr\": %s, "
+        "\"peak_mpeg\": %s, \"d1_psnr_mpeg\": %s, \"d2_psnr_mpeg\": %s, \"normal_deg\": %s, "
+        "\"normal_wrong\": %s, \"normal_vertex_deg\": %s, \"normal_vertex_wrong\": %s}%s\n",
         ra[i].c_str(), rb[i].c_str(), num(r.diag).c_str(), num(r.hausdorff).c_str(),
         num(r.hausdorff_ab).c_str(), num(r.hausdorff_ba).c_str(), num(r.mean).c_str(),
         num(r.rms).c_str(), num(r.rms_ab).c_str(), num(r.rms_ba).c_str(), num(r.d1_mse).c_str(),
-        num(r.d1_psnr).c_str(), num(r.peak).c_str(), i + 1 < ra.size() ? "," : "");
+        num(r.d1_psnr).c_str(), num(r.peak).c_str(), num(r.d2_mse).c_str(), num(r.d2_psnr).c_str(),
+        num(r.peak_mpeg).c_str(), num(r.d1_psnr_mpeg).c_str(), num(r.d2_psnr_mpeg).c_str(),
+        num(r.normals.mean_deg).c_str(), num(r.normals.wrong_fraction).c_str(),
+        num(r.normals_vertex.mean_deg).c_str(), num(r.normals_vertex.wrong_fraction).c_str(),
+        i + 1 < ra.size() ? "," : "");
+    std::fflush(stdout);
     sh += r.hausdorff, smean += r.mean, srms2 += r.rms * r.rms;
-    sms += r.d1_mse / (r.peak * r.peak);  // normalized so frames of different size average fairly
+    // MSEs normalized by the frame's peak so that frames of different size average fairly.
+    sms += r.d1_mse / (r.peak * r.peak), sms2 += r.d2_mse / (r.peak * r.peak);
+    sms_m += r.d1_mse / (r.peak_mpeg * r.peak_mpeg),
+        sms2_m += r.d2_mse / (r.peak_mpeg * r.peak_mpeg);
+    snd += r.normals.mean_deg, snw += r.normals.wrong_fraction;
+    snvd += r.normals_vertex.mean_deg, snvw += r.normals_vertex.wrong_fraction;
     maxh = std::max(maxh, r.hausdorff);
   }
   const double n = static_cast<double>(ra.size());
-  const double mse_rel = sms / n;
+  auto psnr = [&](double mse_sum) {
+    return num(mse_sum > 0 ? 10 * std::log10(3 / (mse_sum / n)) : INFINITY);
+  };
   std::printf(
       "], \"summary\": {\"frames\": %zu, \"hausdorff_mean\": %s, \"hausdorff_max\": %s, "
-      "\"mean\": %s, \"rms\": %s, \"d1_psnr\": %s}}\n",
+      "\"mean\": %s, \"rms\": %s, \"d1_psnr\": %s, \"d2_psnr\": %s, \"d1_psnr_mpeg\": %s, "
+      "\"d2_psnr_mpeg\": %s, \"normal_deg\": %s, \"normal_wrong\": %s, \"normal_vertex_deg\": "
+      "%s, \"normal_vertex_wrong\": %s}}\n",
       ra.size(), num(sh / n).c_str(), num(maxh).c_str(), num(smean / n).c_str(),
-      num(std::sqrt(srms2 / n)).c_str(),
-      num(mse_rel > 0 ? 10 * std::log10(3 / mse_rel) : INFINITY).c_str());
+      num(std::sqrt(srms2 / n)).c_str(), psnr(sms).c_str(), psnr(sms2).c_str(), psnr(sms_m).c_str(),
+      psnr(sms2_m).c_str(), num(snd / n).c_str(), num(snw / n).c_str(), num(snvd / n).c_str(),
+      num(snvw / n).c_str());
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <tuple>
 
 namespace giv::metrics {
 namespace {
@@ -107,6 +108,40 @@ double bbox_diagonal(const Mesh& m) {
   return std::sqrt(norm2(sub(hi, lo)));
 }
 
+double bbox_max_side(const Mesh& m) {
+  if (m.V.empty()) return 0;
+  Vec3 lo = m.V[0], hi = m.V[0];
+  for (const Vec3& v : m.V)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
+  return std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+}
+
+namespace {
+Vec3 unit(const Vec3& v) {
+  const double l = std::sqrt(norm2(v));
+  return l > 0 ? mul(v, 1 / l) : Vec3{0, 0, 0};
+}
+}  // namespace
+
+std::vector<Vec3> face_normals(const Mesh& m) {
+  std::vector<Vec3> n(m.F.size());
+  for (size_t i = 0; i < m.F.size(); ++i) {
+    const Vec3 &a = m.V[m.F[i][0]], &b = m.V[m.F[i][1]], &c = m.V[m.F[i][2]];
+    n[i] = unit(cross(sub(b, a), sub(c, a)));
+  }
+  return n;
+}
+
+std::vector<Vec3> vertex_normals(const Mesh& m) {
+  std::vector<Vec3> n(m.V.size(), Vec3{0, 0, 0});
+  for (const auto& f : m.F) {
+    const Vec3 c = cross(sub(m.V[f[1]], m.V[f[0]]), sub(m.V[f[2]], m.V[f[0]]));
+    for (int k = 0; k < 3; ++k) n[f[k]] = add(n[f[k]], c);
+  }
+  for (Vec3& v : n) v = unit(v);
+  return n;
+}
+
 double surface_area(const Mesh& m) {
   double s = 0;
   for (const auto& f : m.F) s += triangle_area(m, f);
@@ -153,6 +188,12 @@ int TriangleBvh::build(int begin, int end, std::vector<Vec3>& centroids) {
 }
 
 double TriangleBvh::distance(const Vec3& p) const {
+  int face;
+  return closest_face(p, &face);
+}
+
+double TriangleBvh::closest_face(const Vec3& p, int* face) const {
+  *face = -1;
   if (nodes_.empty()) return kInf;
   double best = kInf;
   int stack[128];
@@ -164,7 +205,8 @@ double TriangleBvh::distance(const Vec3& p) const {
     if (n.left < 0) {
       for (int i = n.begin; i < n.end; ++i) {
         const auto& t = tris_[order_[i]];
-        best = std::min(best, norm2(sub(p, closest_on_triangle(p, t[0], t[1], t[2]))));
+        const double d = norm2(sub(p, closest_on_triangle(p, t[0], t[1], t[2])));
+        if (d < best) best = d, *face = order_[i];
       }
       continue;
     }
@@ -201,25 +243,39 @@ int PointCloudIndex::build(int begin, int end, int depth) {
   return id;
 }
 
-void PointCloudIndex::query(int node, const Vec3& p, double* best) const {
+void PointCloudIndex::query(int node, const Vec3& p, double* best, int* best_index) const {
   if (node < 0) return;
   const Node& n = nodes_[node];
   const Vec3& q = pts_[n.point];
-  *best = std::min(*best, norm2(sub(p, q)));
+  const double e = norm2(sub(p, q));
+  if (e < *best) *best = e, *best_index = n.point;
   const double d = p[n.axis] - q[n.axis];
   // Near side first, so that the far side is usually pruned.
-  query(d < 0 ? n.left : n.right, p, best);
-  if (d * d < *best) query(d < 0 ? n.right : n.left, p, best);
+  query(d < 0 ? n.left : n.right, p, best, best_index);
+  if (d * d < *best) query(d < 0 ? n.right : n.left, p, best, best_index);
 }
 
 double PointCloudIndex::squared_distance(const Vec3& p) const {
-  double best = kInf;
-  if (!nodes_.empty()) query(0, p, &best);
+  double best;
+  nearest(p, &best);
   return best;
 }
 
+int PointCloudIndex::nearest(const Vec3& p, double* d2) const {
+  *d2 = kInf;
+  int index = -1;
+  if (!nodes_.empty()) query(0, p, d2, &index);
+  return index;
+}
+
 std::vector<Vec3> sample_surface(const Mesh& m, int64_t total, uint64_t seed) {
+  return sample_surface(m, total, seed, nullptr);
+}
+
+std::vector<Vec3> sample_surface(const Mesh& m, int64_t total, uint64_t seed,
+                                 std::vector<int>* faces) {
   std::vector<Vec3> out;
+  if (faces) faces->clear();
   const double area = surface_area(m);
   if (!(area > 0) || total <= 0) return out;
   out.reserve(static_cast<size_t>(total));
@@ -242,17 +298,22 @@ std::vector<Vec3> sample_surface(const Mesh& m, int64_t total, uint64_t seed) {
       double v = (static_cast<double>(s / g) + uniform01(&state)) / g;
       if (u + v > 1) u = 1 - u, v = 1 - v;
       out.push_back(add(a, add(mul(ab, u), mul(ac, v))));
+      if (faces) faces->push_back(static_cast<int>(i));
     }
   }
   return out;
 }
 
 OneSided one_sided(const std::vector<Vec3>& area_samples, const std::vector<Vec3>& vertices,
-                   const TriangleBvh& b) {
+                   const TriangleBvh& b, std::vector<int>* closest_faces) {
   OneSided r;
   double sum = 0, sum2 = 0;
-  for (const Vec3& p : area_samples) {
-    const double d = b.distance(p);
+  if (closest_faces) closest_faces->assign(area_samples.size(), -1);
+  for (size_t i = 0; i < area_samples.size(); ++i) {
+    const Vec3& p = area_samples[i];
+    int face;
+    const double d = b.closest_face(p, &face);
+    if (closest_faces) (*closest_faces)[i] = face;
     sum += d, sum2 += d * d;
     r.max = std::max(r.max, d);
   }
@@ -271,13 +332,47 @@ double d1_mse(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return std::max(ab / a.size(), ba / b.size());
 }
 
+PointErrors point_errors(const std::vector<Vec3>& a, const std::vector<Vec3>& na,
+                         const std::vector<Vec3>& b, const std::vector<Vec3>& nb) {
+  PointErrors e;
+  if (a.empty() || b.empty()) {
+    e.d1_ab = e.d1_ba = e.d2_ab = e.d2_ba = kInf;
+    return e;
+  }
+  const PointCloudIndex ia(a), ib(b);
+  auto direction = [](const std::vector<Vec3>& x, const std::vector<Vec3>& y,
+                      const std::vector<Vec3>& ny, const PointCloudIndex& iy, double* d1,
+                      double* d2) {
+    double s1 = 0, s2 = 0;
+    for (const Vec3& p : x) {
+      double q;
+      const int j = iy.nearest(p, &q);
+      s1 += q;
+      const double proj = dot(sub(p, y[j]), ny[j]);
+      s2 += proj * proj;
+    }
+    *d1 = s1 / x.size(), *d2 = s2 / x.size();
+  };
+  direction(a, b, nb, ib, &e.d1_ab, &e.d2_ab);
+  direction(b, a, na, ia, &e.d1_ba, &e.d2_ba);
+  return e;
+}
+
+namespace {
+double angle_deg(const Vec3& u, const Vec3& v) {
+  return std::atan2(std::sqrt(norm2(cross(u, v))), dot(u, v)) * (180 / M_PI);
+}
+}  // namespace
+
 Report compare(const Mesh& a, const Mesh& b, const Options& o) {
   Report r;
   r.diag = bbox_diagonal(a);
-  const std::vector<Vec3> sa = sample_surface(a, o.samples, o.seed);
-  const std::vector<Vec3> sb = sample_surface(b, o.samples, o.seed);
+  std::vector<int> fa, fb;
+  const std::vector<Vec3> sa = sample_surface(a, o.samples, o.seed, &fa);
+  const std::vector<Vec3> sb = sample_surface(b, o.samples, o.seed, &fb);
   const TriangleBvh ta(a), tb(b);
-  const OneSided ab = one_sided(sa, a.V, tb), ba = one_sided(sb, b.V, ta);
+  std::vector<int> matched;  // per sample of b, the face of a holding its closest point
+  const OneSided ab = one_sided(sa, a.V, tb), ba = one_sided(sb, b.V, ta, &matched);
   const double s = r.diag > 0 ? 1.0 / r.diag : 1.0;
   r.hausdorff_ab = ab.max * s, r.hausdorff_ba = ba.max * s;
   r.mean_ab = ab.mean * s, r.mean_ba = ba.mean * s;
@@ -286,9 +381,42 @@ Report compare(const Mesh& a, const Mesh& b, const Options& o) {
   r.mean = std::max(r.mean_ab, r.mean_ba);
   r.rms = std::max(r.rms_ab, r.rms_ba);
   r.samples_a = ab.samples, r.samples_b = ba.samples;
-  r.d1_mse = d1_mse(sa, sb);
+  const std::vector<Vec3> nfa = face_normals(a), nfb = face_normals(b);
+  std::vector<Vec3> nsa(sa.size()), nsb(sb.size());
+  for (size_t i = 0; i < sa.size(); ++i) nsa[i] = nfa[fa[i]];
+  for (size_t i = 0; i < sb.size(); ++i) nsb[i] = nfb[fb[i]];
+  const PointErrors pe = point_errors(sa, nsa, sb, nsb);
+  r.d1_mse = pe.d1(), r.d2_mse = pe.d2();
   r.peak = o.peak > 0 ? o.peak : r.diag;
-  r.d1_psnr = r.d1_mse > 0 ? 10 * std::log10(3 * r.peak * r.peak / r.d1_mse) : kInf;
+  r.peak_mpeg = bbox_max_side(a);
+  auto psnr = [](double peak, double mse) {
+    return mse > 0 ? 10 * std::log10(3 * peak * peak / mse) : kInf;
+  };
+  r.d1_psnr = psnr(r.peak, r.d1_mse), r.d2_psnr = psnr(r.peak, r.d2_mse);
+  r.d1_psnr_mpeg = psnr(r.peak_mpeg, r.d1_mse), r.d2_psnr_mpeg = psnr(r.peak_mpeg, r.d2_mse);
+  // Normals of b's samples against a's at the matched points.
+  const std::vector<Vec3> nva = vertex_normals(a);
+  const PointCloudIndex va(a.V);
+  auto accumulate = [](NormalDeviation* nd, const Vec3& u, const Vec3& v, double* sum,
+                       int64_t* wrong) {
+    if (norm2(u) == 0 || norm2(v) == 0) return;
+    const double t = angle_deg(u, v);
+    *sum += t, ++nd->samples;
+    if (t > 90) ++*wrong;
+  };
+  double sum_face = 0, sum_vertex = 0;
+  int64_t wrong_face = 0, wrong_vertex = 0;
+  for (size_t i = 0; i < sb.size(); ++i) {
+    if (matched[i] >= 0) accumulate(&r.normals, nsb[i], nfa[matched[i]], &sum_face, &wrong_face);
+    double q;
+    const int v = va.nearest(sb[i], &q);
+    if (v >= 0) accumulate(&r.normals_vertex, nsb[i], nva[v], &sum_vertex, &wrong_vertex);
+  }
+  for (auto [nd, sum, wrong] : {std::tuple{&r.normals, sum_face, wrong_face},
+                                std::tuple{&r.normals_vertex, sum_vertex, wrong_vertex}}) {
+    if (nd->samples > 0)
+      nd->mean_deg = sum / nd->samples, nd->wrong_fraction = double(wrong) / nd->samples;
+  }
   return r;
 }
 

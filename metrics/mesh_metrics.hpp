@@ -19,7 +19,14 @@ struct Mesh {
 };
 
 double bbox_diagonal(const Mesh& m);
+double bbox_max_side(const Mesh& m);  // largest side of the axis-aligned bounding box
 double surface_area(const Mesh& m);
+// Unit normal of every face by the right-hand rule over (v0, v1, v2); {0,0,0} for a face of zero
+// area.
+std::vector<Vec3> face_normals(const Mesh& m);
+// Unit area-weighted vertex normals (sum of the incident faces' cross products); {0,0,0} where
+// that sum vanishes.
+std::vector<Vec3> vertex_normals(const Mesh& m);
 
 // Closest-point queries against a mesh's triangles (median-split AABB tree; Ericson's
 // closest-point-on-triangle). Degenerate triangles are handled (they reduce to segments/points).
@@ -28,6 +35,9 @@ class TriangleBvh {
   explicit TriangleBvh(const Mesh& mesh);
   // Distance from p to the surface; +inf for a mesh without faces.
   double distance(const Vec3& p) const;
+  // As distance(), and the index (into the mesh's faces) of a triangle holding the closest point
+  // (-1 for a mesh without faces).
+  double closest_face(const Vec3& p, int* face) const;
 
  private:
   struct Node {
@@ -45,10 +55,12 @@ class PointCloudIndex {
  public:
   explicit PointCloudIndex(const std::vector<Vec3>& points);
   double squared_distance(const Vec3& p) const;  // to the nearest point; +inf if empty
+  // Index of the nearest point (-1 if empty), its squared distance in *d2.
+  int nearest(const Vec3& p, double* d2) const;
 
  private:
   int build(int begin, int end, int depth);
-  void query(int node, const Vec3& p, double* best) const;
+  void query(int node, const Vec3& p, double* best, int* best_index) const;
   struct Node {
     int point = -1, axis = 0, left = -1, right = -1;
   };
@@ -64,14 +76,29 @@ class PointCloudIndex {
 // folded into the triangle. Deterministic for a given mesh, count and seed.
 std::vector<Vec3> sample_surface(const Mesh& m, int64_t total,
                                  uint64_t seed = 0x9e3779b97f4a7c15ull);
+// The same samples, with the index of the face each one lies on in *faces.
+std::vector<Vec3> sample_surface(const Mesh& m, int64_t total, uint64_t seed,
+                                 std::vector<int>* faces);
 
 struct OneSided {
   double max = 0, mean = 0, rms = 0;  // absolute units; mean/rms over the area samples
   int64_t samples = 0;
 };
 // Distances from area samples of a (and, for the maximum only, a's vertices) to the surface of b.
+// closest_faces (optional): per area sample, the face of b holding its closest point.
 OneSided one_sided(const std::vector<Vec3>& area_samples_of_a,
-                   const std::vector<Vec3>& vertices_of_a, const TriangleBvh& b);
+                   const std::vector<Vec3>& vertices_of_a, const TriangleBvh& b,
+                   std::vector<int>* closest_faces = nullptr);
+
+// Normal deviation of a test surface b from a reference a (bench/README.md, "Normals"): over
+// area samples of b, the angle between the normal of b's triangle under the sample and a's
+// normal at the matched point. Sample-weighted = area-weighted (the samples are proportional to
+// area). Samples whose either normal is zero (a degenerate triangle) are left out.
+struct NormalDeviation {
+  double mean_deg = 0;        // mean angle, degrees
+  double wrong_fraction = 0;  // fraction of b's area whose angle exceeds 90 degrees
+  int64_t samples = 0;        // samples that entered the mean
+};
 
 struct Report {
   double diag = 0;           // reference (a) bounding-box diagonal
@@ -82,6 +109,18 @@ struct Report {
   double d1_mse = 0;   // max(mse_ab, mse_ba), absolute units^2
   double d1_psnr = 0;  // 10 log10(3 p^2 / d1_mse), dB
   double peak = 0;     // p used for the PSNR
+  // D2 (MPEG point-to-plane, pc_error's definition on the two sample sets): direction X->Y sums
+  // ((x - y) . n_y)^2 over the samples x of X, y the nearest sample of Y (kd-tree) and n_y the
+  // unit normal of the triangle y lies on; symmetric = max of the two directions' means.
+  double d2_mse = 0;
+  double d2_psnr = 0;  // 10 log10(3 p^2 / d2_mse) with p = peak (default: a's bbox diagonal)
+  // The same PSNRs with MPEG's peak: the largest side of a's bounding box (the "resolution" of
+  // pc_error is 2^b - 1 for coordinates quantized to b bits over that side).
+  double peak_mpeg = 0, d1_psnr_mpeg = 0, d2_psnr_mpeg = 0;
+  // Normals of b against a: `normals` at the closest point of a's surface (its face normal; 0 for
+  // a against itself), `normals_vertex` against the area-weighted normal of a's nearest vertex
+  // (the issue 17 measurement's method: a against itself is not 0).
+  NormalDeviation normals, normals_vertex;
   int64_t samples_a = 0, samples_b = 0;
 };
 
@@ -96,6 +135,15 @@ Report compare(const Mesh& a, const Mesh& b, const Options& options = {});
 
 // D1 point-to-point MSE between two point sets: max of the two nearest-neighbour MSEs.
 double d1_mse(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
+
+// D1 and D2 between two point sets with unit normals (one per point; see Report::d2_mse).
+struct PointErrors {
+  double d1_ab = 0, d1_ba = 0, d2_ab = 0, d2_ba = 0;  // mean squared, absolute units^2
+  double d1() const { return d1_ab > d1_ba ? d1_ab : d1_ba; }
+  double d2() const { return d2_ab > d2_ba ? d2_ab : d2_ba; }
+};
+PointErrors point_errors(const std::vector<Vec3>& a, const std::vector<Vec3>& normals_a,
+                         const std::vector<Vec3>& b, const std::vector<Vec3>& normals_b);
 
 // Bjøntegaard delta rate (VCEG-M33) of `test` against `anchor`, in percent (negative = test needs
 // fewer bits). Each curve is (rate, quality) points; log(rate) is interpolated as a function of

@@ -13,6 +13,7 @@
 #include "container_writer.hpp"
 #include "giv/encoder.hpp"
 #include "giv_file.hpp"
+#include "resample_watch.hpp"
 
 namespace giv::cli {
 
@@ -182,11 +183,14 @@ int cmd_encode(int argc, char** argv) {
 
   Progress progress("encode", long(inputs.size()));
   std::mutex warn_mutex;
+  ResampleWatch watch;
   o.progress = [&](const FrameStats& s) {
-    if (!s.warnings.empty()) {
-      std::lock_guard<std::mutex> lock(warn_mutex);
+    std::lock_guard<std::mutex> lock(warn_mutex);
+    const std::string spike = watch.add(s.resample_error);
+    for (const std::string& w : {s.warnings, spike}) {
+      if (w.empty()) continue;
       progress.finish();
-      std::fprintf(stderr, "warning: %s: %s\n", s.source_name.c_str(), s.warnings.c_str());
+      std::fprintf(stderr, "warning: %s: %s\n", s.source_name.c_str(), w.c_str());
     }
     progress.update(s.frame + 1, std::to_string(s.vertices) + " vertices" +
                                      (s.new_layout ? ", new layout" : ""));

@@ -182,3 +182,83 @@ TEST(BdRate, ScaledRateIsConstantPercent) {
   EXPECT_NEAR(bd_rate(a2, t2), (std::exp(-k) - 1) * 100, 1e-6);
   EXPECT_TRUE(std::isnan(bd_rate({{1, 1}}, t2)));
 }
+
+namespace {
+// Square plate [0,s]^2 at height z, n x n quads.
+Mesh plate(double s, int n, Vec3 t) {
+  Mesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.V.push_back({t[0] + s * i / n, t[1] + s * j / n, t[2]});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int v = j * (n + 1) + i;
+      m.F.push_back({v, v + 1, v + n + 2});
+      m.F.push_back({v, v + n + 2, v + n + 1});
+    }
+  return m;
+}
+}  // namespace
+
+TEST(D2, NormalOffsetCountsTangentialDoesNot) {
+  // Parallel plates 0.01 apart: every sample's error is along the normal, D2 = D1 = 0.01^2 up to
+  // the in-plane part of D1 (sample spacing), D2 exactly.
+  const Mesh a = plate(1, 4, {0, 0, 0}), up = plate(1, 4, {0, 0, 0.01});
+  Options o;
+  o.samples = 20000;
+  const Report r = compare(a, up, o);
+  EXPECT_NEAR(r.d2_mse, 1e-4, 1e-12);
+  EXPECT_GE(r.d1_mse, r.d2_mse);
+  // The same plate slid within its plane: D2 ~ 0 (only where the plates do not overlap, near
+  // the rim, may the nearest sample be off the plane: still in the plane, projection 0), D1 > 0.
+  const Mesh slid = plate(1, 4, {0.003, 0, 0});
+  const Report s = compare(a, slid, o);
+  EXPECT_LT(s.d2_mse, 1e-20);
+  EXPECT_GT(s.d1_mse, 1e-7);
+  // PSNR with the two peaks: the diagonal (sqrt 2 for the unit plate, z extent 0) and MPEG's
+  // largest bounding-box side (1).
+  EXPECT_NEAR(r.d2_psnr, 10 * std::log10(3 * 2.0 / 1e-4), 1e-6);
+  EXPECT_NEAR(r.d2_psnr_mpeg, 10 * std::log10(3 * 1.0 / 1e-4), 1e-6);
+}
+
+TEST(Normals, SelfIsZeroFlippedIsWrong) {
+  const Mesh s = sphere(1, 12);
+  Options o;
+  o.samples = 20000;
+  const Report self = compare(s, s, o);
+  EXPECT_LT(self.normals.mean_deg, 1e-6);
+  EXPECT_EQ(self.normals.wrong_fraction, 0);
+  // Nearest-vertex normals differ from the face normals by the faceting: small but not 0.
+  EXPECT_GT(self.normals_vertex.mean_deg, 0.1);
+  EXPECT_LT(self.normals_vertex.mean_deg, 10);
+  EXPECT_EQ(self.normals_vertex.wrong_fraction, 0);
+  // Every face reversed: 180 degrees everywhere, all the area faces the wrong way.
+  Mesh flipped = s;
+  for (auto& f : flipped.F) std::swap(f[1], f[2]);
+  const Report all = compare(s, flipped, o);
+  EXPECT_NEAR(all.normals.mean_deg, 180, 1e-6);
+  EXPECT_EQ(all.normals.wrong_fraction, 1);
+  // One octant of eight reversed: an eighth of the area (by symmetry of the octahedron).
+  Mesh part = s;
+  for (size_t i = 0; i < part.F.size() / 8; ++i) std::swap(part.F[i][1], part.F[i][2]);
+  const Report some = compare(s, part, o);
+  EXPECT_NEAR(some.normals.wrong_fraction, 0.125, 0.01);
+  EXPECT_NEAR(some.normals.mean_deg, 180 * 0.125, 2);
+  // A squashed copy tilts every normal off the pole-to-equator band: a mean angle, no flips.
+  Mesh squashed = s;
+  for (auto& v : squashed.V) v[2] *= 0.5;
+  const Report sq = compare(s, squashed, o);
+  EXPECT_GT(sq.normals.mean_deg, 5);
+  EXPECT_EQ(sq.normals.wrong_fraction, 0);
+}
+
+TEST(D2, PointErrorsMatchD1) {
+  std::vector<Vec3> a, b, n;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) {
+      a.push_back({double(i), double(j), 0}), b.push_back({i + 0.25, double(j), 0.1});
+      n.push_back({0, 0, 1});
+    }
+  const PointErrors e = point_errors(a, n, b, n);
+  EXPECT_NEAR(e.d1(), d1_mse(a, b), 1e-12);
+  EXPECT_NEAR(e.d2(), 0.01, 1e-12);
+}

@@ -12,6 +12,7 @@ giv_cli_test(cli_roundtrip roundtrip.sh 0)
 giv_cli_test(cli_roundtrip_genus1 roundtrip.sh 1)
 giv_cli_test(cli_errors errors.sh)
 giv_cli_test(cli_compare compare.sh)
+giv_cli_test(cli_compare_spike compare_spike.sh)
 giv_cli_test(cli_samba samba.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_samba PROPERTIES SKIP_RETURN_CODE 77)
 
