@@ -15,6 +15,14 @@
 //       (input vs lossless), quantization step of the bit depth (from the lossless samples),
 //       coding term (input vs coded minus the floor; and lossless vs coded directly), with D2
 //       and the normal deviation of both decodes, and the encoder's resample_error.
+//   giv-bench floor DIR [--tiers 128] [--frames N] [--samples N] [--top F]
+//       Where the lossless sampling floor comes from: the sequence is coded --lossless in memory
+//       and decoded; per frame, area samples of the input are measured to the decoded surface and
+//       the worst fraction F (default 0.01) is split by where it lies on the input: at a tip (the
+//       10% of the area farthest from the area centroid), on a crease (a triangle with an edge of
+//       dihedral angle > 40 degrees), at the boundary (a triangle with a boundary edge), or
+//       elsewhere; with each part's share of the area, and the sample spacing there (distance to
+//       the nearest decoded vertex) against the surface's median.
 //   giv-bench render OUT.png SRC [SRC...] [--frame K] [--tier T] [--size W,H] [--view AZ,EL]
 //       Pictures SRC side by side (one camera, fitted to the first): a mesh file, a folder of
 //       frames (frame K in natural order) or a .giv file (tier T, frame K, decoded in memory).
@@ -428,6 +436,135 @@ int cmd_budget(int argc, char** argv) {
   return 0;
 }
 
+int cmd_floor(int argc, char** argv) {
+  if (argc < 3) return 2;
+  if (!options_known(argc, argv, 3, {"--tiers", "--frames", "--samples", "--top"}, {})) return 2;
+  std::vector<std::string> files = frame_files(argv[2]);
+  const int limit = std::atoi(arg(argc, argv, "--frames", "0"));
+  if (limit > 0 && int(files.size()) > limit) files.resize(size_t(limit));
+  std::vector<giv::enc::TriMesh> frames(files.size());
+  std::vector<giv::metrics::Mesh> inputs(files.size());
+  for (size_t i = 0; i < files.size(); ++i) {
+    std::string err;
+    const giv::Status st = giv::enc::read_mesh(files[i], &frames[i]);
+    if (!st.is_ok() || !giv::metrics::read_mesh(files[i], &inputs[i], &err)) {
+      std::fprintf(stderr, "giv-bench floor: %s: %s\n", files[i].c_str(),
+                   st.is_ok() ? err.c_str() : st.message().c_str());
+      return 3;
+    }
+  }
+  giv::EncoderOptions o;
+  o.tiers = {std::atoi(arg(argc, argv, "--tiers", "128"))};
+  o.lossless = true;
+  std::vector<uint8_t> file;
+  std::vector<giv::FrameStats> stats;
+  std::vector<giv::metrics::Mesh> dec;
+  std::string err;
+  if (!encode_memory(o, frames, files, &file, &stats, &err) || !decode_all(file, 0, &dec, &err) ||
+      dec.size() != files.size()) {
+    std::fprintf(stderr, "giv-bench floor: %s\n", err.empty() ? "frame count" : err.c_str());
+    return 1;
+  }
+  const int64_t samples = std::atoll(arg(argc, argv, "--samples", "20000"));
+  const double top = std::atof(arg(argc, argv, "--top", "0.01"));
+  enum { kTip, kCrease, kBoundary, kOther, kParts };
+  static const char* names[kParts] = {"tip", "crease", "boundary", "other"};
+  double area_sum[kParts] = {}, top_sum[kParts] = {}, spacing_sum[kParts] = {};
+  int max_part[kParts] = {};
+  double spacing_top_sum = 0, hsum = 0;
+  std::printf("{\"tier\": %d, \"frames\": [\n", o.tiers[0]);
+  for (size_t f = 0; f < files.size(); ++f) {
+    const giv::metrics::Mesh& in = inputs[f];
+    const double diag = giv::metrics::bbox_diagonal(in);
+    // Edge adjacency of the input: creases and boundary edges.
+    std::map<std::pair<int, int>, std::vector<int>> edges;
+    for (size_t t = 0; t < in.F.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        int a = in.F[t][k], b = in.F[t][(k + 1) % 3];
+        if (a > b) std::swap(a, b);
+        edges[{a, b}].push_back(int(t));
+      }
+    const std::vector<giv::metrics::Vec3> fn = giv::metrics::face_normals(in);
+    std::vector<uint8_t> crease(in.F.size(), 0), boundary(in.F.size(), 0);
+    const double cos40 = std::cos(40 * M_PI / 180);
+    for (const auto& [e, ts] : edges) {
+      if (ts.size() == 1) boundary[size_t(ts[0])] = 1;
+      if (ts.size() == 2) {
+        const auto &u = fn[size_t(ts[0])], &v = fn[size_t(ts[1])];
+        if (u[0] * v[0] + u[1] * v[1] + u[2] * v[2] < cos40)
+          crease[size_t(ts[0])] = crease[size_t(ts[1])] = 1;
+      }
+    }
+    std::vector<int> sf;
+    const std::vector<giv::metrics::Vec3> sp =
+        giv::metrics::sample_surface(in, samples, 0x9e3779b97f4a7c15ull, &sf);
+    if (sp.empty()) continue;
+    giv::metrics::Vec3 c{0, 0, 0};
+    for (const auto& p : sp)
+      for (int k = 0; k < 3; ++k) c[k] += p[k] / double(sp.size());
+    std::vector<double> r(sp.size());
+    for (size_t i = 0; i < sp.size(); ++i)
+      r[i] = std::hypot(sp[i][0] - c[0], sp[i][1] - c[1], sp[i][2] - c[2]);
+    std::vector<double> rs = r;
+    std::nth_element(rs.begin(), rs.begin() + long(rs.size() * 9 / 10), rs.end());
+    const double r90 = rs[rs.size() * 9 / 10];
+    const giv::metrics::TriangleBvh bvh(dec[f]);
+    const giv::metrics::PointCloudIndex grid(dec[f].V);
+    std::vector<double> d(sp.size()), spacing(sp.size());
+    std::vector<int> part(sp.size());
+    for (size_t i = 0; i < sp.size(); ++i) {
+      d[i] = bvh.distance(sp[i]) / diag;
+      double q;
+      grid.nearest(sp[i], &q);
+      spacing[i] = std::sqrt(q) / diag;
+      const size_t t = size_t(sf[i]);
+      part[i] = r[i] >= r90 ? kTip : boundary[t] ? kBoundary : crease[t] ? kCrease : kOther;
+    }
+    std::vector<double> ds = d;
+    const size_t k_top = std::max<size_t>(1, size_t(double(ds.size()) * top));
+    std::nth_element(ds.begin(), ds.begin() + long(ds.size() - k_top), ds.end());
+    const double threshold = ds[ds.size() - k_top];
+    std::vector<double> sp_sorted = spacing;
+    std::nth_element(sp_sorted.begin(), sp_sorted.begin() + long(sp_sorted.size() / 2),
+                     sp_sorted.end());
+    const double spacing_median = sp_sorted[sp_sorted.size() / 2];
+    double area[kParts] = {}, in_top[kParts] = {}, spc[kParts] = {}, spacing_top = 0;
+    size_t worst = 0, n_top = 0;
+    for (size_t i = 0; i < sp.size(); ++i) {
+      area[part[i]] += 1, spc[part[i]] += spacing[i];
+      if (d[i] >= threshold) in_top[part[i]] += 1, spacing_top += spacing[i], ++n_top;
+      if (d[i] > d[worst]) worst = i;
+    }
+    std::printf(
+        "  {\"frame\": %zu, \"floor_max\": %s, \"top_threshold\": %s, \"worst_part\": \"%s\", "
+        "\"spacing_median\": %s, \"spacing_top_ratio\": %s",
+        f, num(d[worst]).c_str(), num(threshold).c_str(), names[part[worst]],
+        num(spacing_median).c_str(), num(spacing_top / double(n_top) / spacing_median).c_str());
+    for (int k = 0; k < kParts; ++k) {
+      std::printf(", \"%s\": {\"area\": %s, \"top\": %s, \"spacing_ratio\": %s}", names[k],
+                  num(area[k] / double(sp.size())).c_str(), num(in_top[k] / double(n_top)).c_str(),
+                  num(area[k] > 0 ? spc[k] / area[k] / spacing_median : NAN).c_str());
+      area_sum[k] += area[k] / double(sp.size()), top_sum[k] += in_top[k] / double(n_top);
+      spacing_sum[k] += area[k] > 0 ? spc[k] / area[k] / spacing_median : 0;
+    }
+    ++max_part[part[worst]];
+    spacing_top_sum += spacing_top / double(n_top) / spacing_median;
+    hsum += d[worst];
+    std::printf("}%s\n", f + 1 < files.size() ? "," : "");
+    std::fflush(stdout);
+  }
+  const double n = double(files.size());
+  std::printf("], \"summary\": {\"frames\": %zu, \"floor_max_mean\": %s, \"spacing_top_ratio\": %s",
+              files.size(), num(hsum / n).c_str(), num(spacing_top_sum / n).c_str());
+  for (int k = 0; k < kParts; ++k)
+    std::printf(
+        ", \"%s\": {\"area\": %s, \"top\": %s, \"worst_frames\": %d, \"spacing_ratio\": %s}",
+        names[k], num(area_sum[k] / n).c_str(), num(top_sum[k] / n).c_str(), max_part[k],
+        num(spacing_sum[k] / n).c_str());
+  std::printf("}}\n");
+  return 0;
+}
+
 int cmd_render(int argc, char** argv) {
   if (argc < 4) return 2;
   int first_option = 3;
@@ -502,8 +639,9 @@ int main(int argc, char** argv) {
   if (cmd == "decode") return cmd_decode(argc, argv);
   if (cmd == "budget") return cmd_budget(argc, argv);
   if (cmd == "render") return cmd_render(argc, argv);
+  if (cmd == "floor") return cmd_floor(argc, argv);
   std::fprintf(stderr,
                "usage: giv-bench encode DIR OUT.giv [...] | decode FILE.giv [...] | budget DIR "
-               "[...] | render OUT.png SRC... [...]\n");
+               "[...] | floor DIR [...] | render OUT.png SRC... [...]\n");
   return 2;
 }
