@@ -233,6 +233,8 @@ def analyse(ctx, rows):
                   and r.get("h_mean") and r["point"] != "lossless"]
             allg = [r for r in rows if r["sequence"] == seq and r["codec"] == codec]
             res = {"sequence": seq, "giv": codec}
+            if not allg:
+                continue  # not run (a run cut short)
             if not gr:
                 errs = [r["error"] for r in allg if r.get("error")]
                 res["refused"] = errs[0] if errs else "no points"
@@ -246,6 +248,12 @@ def analyse(ctx, rows):
                 res["bd_" + key] = bd(ctx, [(r["bytes"], qual(r)) for r in dr if
                                             r.get(key) is not None and math.isfinite(r[key])],
                                       [(r["bytes"], qual(r)) for r in ok])
+            lo = max(min(r["h_mean"] for r in gr), min(r["h_mean"] for r in dr)) if dr else None
+            hi = min(max(r["h_mean"] for r in gr), max(r["h_mean"] for r in dr)) if dr else None
+            res["overlap_h_mean"] = "%.4f-%.4f" % (lo, hi) if lo is not None and hi > lo else "none"
+            fl = [r for r in allg if r["point"] == "lossless" and r.get("h_mean")]
+            if fl:
+                res["floor_h_mean"], res["floor_h_max"] = fl[0]["h_mean"], fl[0]["h_max"]
             if d6:
                 for key in ("h_mean", "h_max"):
                     g = interp_bytes_at(gr, key, d6[0][key])
@@ -289,19 +297,21 @@ def write_outputs(ctx, rows, seqs, meta):
           "BD-rate of GIV against Draco (negative = GIV needs fewer bytes), and Draco ÷ GIV bytes "
           "at the distance of Draco -qp 6 (mean / max Hausdorff over frames):", "",
           "| sequence | frames | GIV | BD mean H | BD max H | BD D2 (diag) | BD D2 (MPEG) | "
-          "Draco qp6 mean H | Draco÷GIV @qp6 mean | Draco÷GIV @qp6 max |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
+          "mean-H overlap | GIV-128 lossless H mean / max | Draco qp6 mean H | "
+          "Draco÷GIV @qp6 mean | Draco÷GIV @qp6 max |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     nf = dict(seqs)
     for a in analysis:
         if a.get("refused"):
-            md.append("| %s | %s | %s | refused: %s | | | | | | |" % (
+            md.append("| %s | %s | %s | refused: %s | | | | | | | | |" % (
                 a["sequence"], nf.get(a["sequence"], ""), a["giv"], a["refused"][:90]))
             continue
         pct = lambda v: "–" if v is None else "%+.1f%%" % v
-        md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s |" % (
             a["sequence"], nf.get(a["sequence"], ""), a["giv"], pct(a.get("bd_h_mean")),
             pct(a.get("bd_h_max")), pct(a.get("bd_d2_psnr")), pct(a.get("bd_d2_psnr_mpeg")),
-            fmt(a.get("draco_qp6_h_mean"), "%.4f"), fmt(a.get("ratio_at_qp6_h_mean"), "%.2f"),
+            a.get("overlap_h_mean", ""), fmt(a.get("floor_h_mean"), "%.4f"),
+            fmt(a.get("floor_h_max"), "%.4f"), fmt(a.get("draco_qp6_h_mean"), "%.4f"), fmt(a.get("ratio_at_qp6_h_mean"), "%.2f"),
             fmt(a.get("ratio_at_qp6_h_max"), "%.2f")))
     # Geometric means over the video sequences (not static), where defined.
     for codec in ("GIV-128", "GIV-default"):
@@ -395,8 +405,25 @@ def main():
     ap.add_argument("--max-frames", type=int, default=0)
     ap.add_argument("--no-default-tiers", action="store_true")
     ap.add_argument("--analyse-only", action="store_true")
+    ap.add_argument("--from-partial", action="store_true",
+                    help="write the outputs from OUT/draco_rd.partial.jsonl (a run cut short)")
     a = ap.parse_args()
     ctx = Ctx(a)
+    if a.from_partial:
+        rows = [json.loads(l) for l in open(os.path.join(ctx.out, "draco_rd.partial.jsonl"))]
+        seqs = sequences(a.data, a.sequences, a.max_frames)
+        done = {r["sequence"] for r in rows}
+        seqs = [(s, len(f)) for s, f in seqs if s in done]
+        order = {s: i for i, (s, _) in enumerate(seqs)}
+        codec_order = {"GIV-128": 0, "GIV-default": 1, "Draco": 2}
+        rows.sort(key=lambda r: (order[r["sequence"]], codec_order[r["codec"]],
+                                 natural_key(r["point"])))
+        meta = {"samples": a.samples, "frames_note": ("first %d frames of each sequence" %
+                                                      a.max_frames) if a.max_frames else "all frames",
+                "date": "run cut short; outputs from the partial results",
+                "command": " ".join(sys.argv)}
+        write_outputs(ctx, rows, seqs, meta)
+        return
     if a.analyse_only:
         with open(os.path.join(ctx.out, "draco_rd.json")) as f:
             old = json.load(f)
