@@ -251,6 +251,10 @@ def analyse(ctx, rows):
             lo = max(min(r["h_mean"] for r in gr), min(r["h_mean"] for r in dr)) if dr else None
             hi = min(max(r["h_mean"] for r in gr), max(r["h_mean"] for r in dr)) if dr else None
             res["overlap_h_mean"] = "%.4f-%.4f" % (lo, hi) if lo is not None and hi > lo else "none"
+            best = min(gr, key=lambda r: r["h_mean"])
+            d_at = interp_bytes_at(dr, "h_mean", best["h_mean"])
+            res["ratio_at_giv_best_h_mean"] = d_at / best["bytes"] if d_at else None
+            res["giv_best_point"] = best["point"]
             fl = [r for r in allg if r["point"] == "lossless" and r.get("h_mean")]
             if fl:
                 res["floor_h_mean"], res["floor_h_max"] = fl[0]["h_mean"], fl[0]["h_max"]
@@ -298,21 +302,22 @@ def write_outputs(ctx, rows, seqs, meta):
           "at the distance of Draco -qp 6 (mean / max Hausdorff over frames):", "",
           "| sequence | frames | GIV | BD mean H | BD max H | BD D2 (diag) | BD D2 (MPEG) | "
           "mean-H overlap | GIV-128 lossless H mean / max | Draco qp6 mean H | "
-          "Draco÷GIV @qp6 mean | Draco÷GIV @qp6 max |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+          "Draco÷GIV @qp6 mean | Draco÷GIV @qp6 max | Draco÷GIV @GIV's lowest mean H |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     nf = dict(seqs)
     for a in analysis:
         if a.get("refused"):
-            md.append("| %s | %s | %s | refused: %s | | | | | | | | |" % (
+            md.append("| %s | %s | %s | refused: %s | | | | | | | | | |" % (
                 a["sequence"], nf.get(a["sequence"], ""), a["giv"], a["refused"][:90]))
             continue
         pct = lambda v: "–" if v is None else "%+.1f%%" % v
-        md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s |" % (
+        md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s | %s | %s | %s |" % (
             a["sequence"], nf.get(a["sequence"], ""), a["giv"], pct(a.get("bd_h_mean")),
             pct(a.get("bd_h_max")), pct(a.get("bd_d2_psnr")), pct(a.get("bd_d2_psnr_mpeg")),
             a.get("overlap_h_mean", ""), fmt(a.get("floor_h_mean"), "%.4f"),
             fmt(a.get("floor_h_max"), "%.4f"), fmt(a.get("draco_qp6_h_mean"), "%.4f"), fmt(a.get("ratio_at_qp6_h_mean"), "%.2f"),
-            fmt(a.get("ratio_at_qp6_h_max"), "%.2f")))
+            fmt(a.get("ratio_at_qp6_h_max"), "%.2f"),
+            fmt(a.get("ratio_at_giv_best_h_mean"), "%.2f") + " (" + a.get("giv_best_point", "") + ")"))
     # Geometric means over the video sequences (not static), where defined.
     for codec in ("GIV-128", "GIV-default"):
         for key in ("ratio_at_qp6_h_mean", "ratio_at_qp6_h_max"):
