@@ -14,6 +14,7 @@
 #include "container_writer.hpp"
 #include "giv/encoder.hpp"
 #include "giv_file.hpp"
+#include "resample_watch.hpp"
 
 namespace giv::cli {
 
@@ -234,8 +235,15 @@ int cmd_encode(int argc, char** argv) {
   std::map<std::string, int> layout_reasons;
   FrameStats::Conditioning conditioned;
   int frames_conditioned = 0;
+  ResampleWatch watch;  // a frame whose samples miss far more of the surface than the last ones'
   o.progress = [&](const FrameStats& s) {
     std::lock_guard<std::mutex> lock(warn_mutex);
+    const std::string spike = watch.add(s.resample_error);
+    if (!spike.empty()) {
+      progress.finish();
+      std::fprintf(stderr, "warning: frame %d (%s): %s\n", s.frame, s.source_name.c_str(),
+                   spike.c_str());
+    }
     const auto& c = s.conditioning;
     const int changes = c.welded_vertices + c.degenerate_faces + c.duplicate_faces +
                         c.nonmanifold_edges + c.split_vertices + c.flipped_faces +
