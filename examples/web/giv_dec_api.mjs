@@ -148,13 +148,21 @@ export class GivDecoder {
   }
   // A picture buffer in WebAssembly memory for an N x N 4:4:4 picture: planes back to back,
   // row stride N samples. Returns {ptr, bytes, layout} for VideoFrame.copyTo(view, {layout}).
-  pictureBuffer(n, bitDepth) {
+  // tiles (chroma_format 1, luma tiles, spec/video.md): an I420 picture of 3P x P, P = 16 * ceil(N
+  // / 16); libdec reads its luma plane only.
+  pictureBuffer(n, bitDepth, tiles = false) {
     const bps = bitDepth > 8 ? 2 : 1;
     const plane = n * n * bps;
-    if (!this.pic || this.pic.n !== n || this.pic.bps !== bps) {
+    if (!this.pic || this.pic.n !== n || this.pic.bps !== bps || this.pic.tiles !== tiles) {
       if (this.pic) this.lib.free(this.pic.ptr);
-      this.pic = { n, bps, bitDepth, ptr: this.lib.malloc(3 * plane), bytes: 3 * plane,
-        layout: [0, 1, 2].map((c) => ({ offset: c * plane, stride: n * bps })) };
+      if (tiles) {
+        const p = Math.ceil(n / 16) * 16, w = 3 * p, h = p, y = w * h, c = (w / 2) * (h / 2);
+        this.pic = { n, bps: 1, bitDepth, tiles, w, h, ptr: this.lib.malloc(y + 2 * c), bytes: y + 2 * c,
+          layout: [{ offset: 0, stride: w }, { offset: y, stride: w / 2 }, { offset: y + c, stride: w / 2 }] };
+      } else {
+        this.pic = { n, bps, bitDepth, tiles, w: n, h: n, ptr: this.lib.malloc(3 * plane), bytes: 3 * plane,
+          layout: [0, 1, 2].map((c) => ({ offset: c * plane, stride: n * bps })) };
+      }
     }
     this.pic.bitDepth = bitDepth;
     return this.pic;
@@ -173,9 +181,14 @@ export class GivDecoder {
     }
     const io = this.lib.u32();
     const plane = pic.n * pic.n * pic.bps;
-    io[0] = pic.ptr; io[1] = pic.ptr + plane; io[2] = pic.ptr + 2 * plane;
-    io[3] = io[4] = io[5] = pic.n * pic.bps;
-    io[6] = io[7] = pic.n; io[8] = pic.bitDepth;
+    if (pic.tiles) {
+      io[0] = pic.ptr; io[1] = io[2] = 0; io[3] = pic.w; io[4] = io[5] = 0;
+      io[6] = pic.w; io[7] = pic.h; io[8] = 8;
+    } else {
+      io[0] = pic.ptr; io[1] = pic.ptr + plane; io[2] = pic.ptr + 2 * plane;
+      io[3] = io[4] = io[5] = pic.n * pic.bps;
+      io[6] = io[7] = pic.n; io[8] = pic.bitDepth;
+    }
     io[9] = mb.pos; io[10] = mb.maxV; io[11] = mb.idx; io[12] = mb.maxT;
     io[13] = withNormals ? mb.nrm : 0;
     this.check(this.m._gw_reconstruct(this.dec, frame, this.lib.scratch), `reconstruct frame ${frame}`);

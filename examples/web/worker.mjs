@@ -104,11 +104,13 @@ class Pipeline {
   async configure(tier, au) {
     const t = this.info.tiers[tier];
     const codec = codecFromAnnexB(au) || 'avc1.f4001f';
-    const config = { codec, codedWidth: t.gridSize, codedHeight: t.gridSize,
+    const tiles = t.chromaFormat === 1;  // luma tiles: a 3P x P 4:2:0 picture
+    const p = Math.ceil(t.gridSize / 16) * 16;
+    const config = { codec, codedWidth: tiles ? 3 * p : t.gridSize, codedHeight: tiles ? p : t.gridSize,
       hardwareAcceleration: 'prefer-software', optimizeForLatency: true };
     const sup = await VideoDecoder.isConfigSupported(config);
     if (!sup.supported)
-      throw new Error(`this browser cannot decode tier ${tier} (${t.gridSize}x${t.gridSize}, ${t.bitDepth}-bit 4:4:4, ${codec}) with WebCodecs`);
+      throw new Error(`this browser cannot decode tier ${tier} (${t.gridSize}x${t.gridSize}, ${t.bitDepth}-bit ${tiles ? '4:2:0 luma tiles' : '4:4:4'}, ${codec}) with WebCodecs`);
     if (this.vd.state === 'closed') this.makeDecoder();
     this.vd.configure(config);
     this.tier = tier;
@@ -154,12 +156,13 @@ class Pipeline {
     try {
       if (this.failed || epoch !== this.vd || !meta || frame < this.skipBefore) return;
       const t = this.info.tiers[meta.tier];
-      const want = t.bitDepth > 8 ? 'I444P10' : 'I444';
+      const tiles = t.chromaFormat === 1;
+      const want = tiles ? 'I420' : t.bitDepth > 8 ? 'I444P10' : 'I444';
       if (f.format !== want)
         throw new Error(`WebCodecs gave ${f.format} pictures for tier ${meta.tier}; GIV needs ${want}`);
-      if (f.codedWidth < t.gridSize || f.visibleRect.width !== t.gridSize || f.visibleRect.height !== t.gridSize)
+      const pic = this.dec.pictureBuffer(t.gridSize, t.bitDepth, tiles);
+      if (f.codedWidth < pic.w || f.visibleRect.width !== pic.w || f.visibleRect.height !== pic.h)
         throw new Error(`WebCodecs gave a ${f.visibleRect.width}x${f.visibleRect.height} picture for a ${t.gridSize} tier`);
-      const pic = this.dec.pictureBuffer(t.gridSize, t.bitDepth);
       const c0 = performance.now();
       if (!this.staging || this.staging.length !== pic.bytes) this.staging = new Uint8Array(pic.bytes);
       // Copied into a JavaScript buffer first: WebAssembly memory may grow (detach) meanwhile.
@@ -241,7 +244,7 @@ async function benchReconstruct(url, tier, reps) {
   const pictures = [];
   let error = null;
   const p = new Pipeline(dec, info, (frame, mesh, meta) => {
-    const pic = dec.pictureBuffer(t.gridSize, t.bitDepth);
+    const pic = dec.pictureBuffer(t.gridSize, t.bitDepth, t.chromaFormat === 1);
     pictures.push({ frame, tier: meta.tier, data: dec.pictureView(pic).slice() });
   }, (e) => { error = error || e; });
   for (;;) {
@@ -254,7 +257,7 @@ async function benchReconstruct(url, tier, reps) {
   pictures.sort((a, b) => a.frame - b.frame);
   // The segment metadata of every frame must still be cached: reconstruct in a decoder that has
   // parsed the whole file (max_cached_segments = 8 by default; a larger file is cut to 8 segments).
-  const pic = dec.pictureBuffer(t.gridSize, t.bitDepth);
+  const pic = dec.pictureBuffer(t.gridSize, t.bitDepth, t.chromaFormat === 1);
   let vertices = 0;
   let n = 0;
   const usable = [];
