@@ -34,12 +34,13 @@ class Renderer {
     const gl = this.gl = cv.getContext('webgl2', { antialias: false });
     if (!gl) throw new Error('WebGL2 is not available in this browser');
     const vs = `#version 300 es
-      layout(location=0) in vec3 p; layout(location=1) in vec3 n;
-      uniform mat4 mvp; out vec3 vn;
-      void main() { vn = n; gl_Position = mvp * vec4(p, 1.0); }`;
+      layout(location=0) in vec3 p;
+      uniform mat4 mvp; out vec3 wp;
+      void main() { wp = p; gl_Position = mvp * vec4(p, 1.0); }`;
     const fs = `#version 300 es
-      precision mediump float; in vec3 vn; uniform vec3 eyeDir; out vec4 color;
-      void main() { float l = abs(dot(normalize(vn), eyeDir));
+      precision highp float; in vec3 wp; uniform vec3 eyeDir; out vec4 color;
+      // facet normal from the screen-space derivatives: no normal buffer to upload per frame
+      void main() { float l = abs(dot(normalize(cross(dFdx(wp), dFdy(wp))), eyeDir));
         color = vec4(vec3(0.85, 0.78, 0.66) * (0.3 + 0.7 * l), 1.0); }`;
     const sh = (type, src) => {
       const s = gl.createShader(type);
@@ -58,13 +59,10 @@ class Renderer {
     this.vao = gl.createVertexArray();
     gl.bindVertexArray(this.vao);
     this.pos = gl.createBuffer();
-    this.nrm = gl.createBuffer();
     this.idx = gl.createBuffer();
-    for (const [loc, buf] of [[0, this.pos], [1, this.nrm]]) {
-      gl.bindBuffer(gl.ARRAY_BUFFER, buf);
-      gl.enableVertexAttribArray(loc);
-      gl.vertexAttribPointer(loc, 3, gl.FLOAT, false, 0, 0);
-    }
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.pos);
+    gl.enableVertexAttribArray(0);
+    gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, this.idx);
     gl.enable(gl.DEPTH_TEST);
     this.count = 0;
@@ -77,10 +75,14 @@ class Renderer {
     gl.bindVertexArray(this.vao);
     gl.bindBuffer(gl.ARRAY_BUFFER, this.pos);
     gl.bufferData(gl.ARRAY_BUFFER, m.positions, gl.DYNAMIC_DRAW);
-    gl.bindBuffer(gl.ARRAY_BUFFER, this.nrm);
-    gl.bufferData(gl.ARRAY_BUFFER, m.normals, gl.DYNAMIC_DRAW);
-    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, m.indices, gl.DYNAMIC_DRAW);
-    this.count = 3 * m.triangleCount;
+    // the worker sends indices only when the connectivity changed (a new segment or layout)
+    if (m.indices) {
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, m.indices, gl.DYNAMIC_DRAW);
+      this.count = 3 * m.triangleCount;
+      this.connectivity = m.connectivity;
+    } else if (this.connectivity !== m.connectivity) {
+      throw new Error(`frame ${m.frame}: connectivity ${m.connectivity} was never received`);
+    }
     if (!this.center) this.frameCamera(m.positions);
   }
   // Centre, size and up axis (the longest extent: performers stand) from the first frame.

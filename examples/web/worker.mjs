@@ -70,6 +70,7 @@ class Pipeline {
     this.tier = -1;
     this.skipBefore = 0; // frames before this are decoded but not reconstructed (after a seek)
     this.throttleMs = 0;
+    this.withNormals = false; // the page shades with facet normals
     this.reconstructMs = 0;
     this.copyMs = 0;
     this.frames = 0;
@@ -169,7 +170,7 @@ class Pipeline {
       const c1 = performance.now();
       if (this.throttleMs) while (performance.now() - c1 < this.throttleMs);
       const r0 = performance.now();
-      const mesh = this.dec.reconstruct(frame, meta.tier, pic, true);
+      const mesh = this.dec.reconstruct(frame, meta.tier, pic, this.withNormals);
       const r1 = performance.now();
       this.copyMs += c1 - c0;
       this.reconstructMs += r1 - r0;
@@ -354,11 +355,21 @@ class Playback {
     this.unacked++;
     this.window.frames++;
     const positions = mesh.positions.slice();
-    const indices = mesh.indices.slice();
-    const normals = mesh.normals.slice();
+    // Indices are sent only when they differ from the last ones sent (frames of a segment
+    // usually share their connectivity), so the page re-uploads only the positions.
+    let indices = null;
+    const last = this.lastIndices;
+    const same = last && last.gen === this.gen && last.data.length === mesh.indices.length &&
+      last.data.every((v, i) => v === mesh.indices[i]);
+    if (!same) {
+      indices = mesh.indices.slice();
+      this.connectivity = (this.connectivity || 0) + 1;
+      this.lastIndices = { gen: this.gen, data: indices.slice() };
+    }
+    const transfer = indices ? [positions.buffer, indices.buffer] : [positions.buffer];
     this.post({ type: 'frame', gen: this.gen, frame, tier: meta.tier, segment: meta.segment,
-      vertexCount: mesh.vertexCount, triangleCount: mesh.triangleCount, positions, indices, normals,
-      timing: t, stats: this.stats() }, [positions.buffer, indices.buffer, normals.buffer]);
+      vertexCount: mesh.vertexCount, triangleCount: mesh.triangleCount, positions, indices,
+      connectivity: this.connectivity, timing: t, stats: this.stats() }, transfer);
   }
   stats() {
     const p = this.pipeline;
