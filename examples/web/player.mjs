@@ -3,7 +3,7 @@
 // URL parameters: src (the .giv URL), tier (auto | index), fast=1 (draw every frame as soon as it
 // is reconstructed: measures the pipeline's frame rate), chunk (range request size in bytes),
 // throttle (ms of extra work per frame in the worker: exercises the automatic tier choice),
-// paused=1 (start paused).
+// paused=1 (start paused), nodraw=1 (skip WebGL: measures fetch + decode + reconstruct alone).
 const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
 const canvas = $('view');
@@ -147,6 +147,7 @@ class Player {
     this.worker.onmessage = (e) => this.onMessage(e.data);
     this.worker.onerror = (e) => this.showError(`worker: ${e.message || 'failed to start'}`);
     this.fast = params.get('fast') === '1';
+    this.noDraw = params.get('nodraw') === '1'; // measurement: the pipeline without WebGL
     this.playing = params.get('paused') !== '1';
     this.needPoster = true;
     this.queue = [];
@@ -248,8 +249,10 @@ class Player {
     this.needPoster = false;
     this.current = shown;
     const d0 = performance.now();
-    this.renderer.setMesh(shown);
-    this.renderer.draw();
+    if (!this.noDraw) {
+      this.renderer.setMesh(shown);
+      this.renderer.draw();
+    }
     const t = performance.now();
     this.drawMs = (this.drawMs || 0) * 0.9 + 0.1 * (t - d0);
     this.drawTimes.push(t);

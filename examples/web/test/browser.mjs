@@ -55,7 +55,8 @@ export async function launch() {
   const require = createRequire(path.join(path.resolve(modules), 'x.js'));
   const puppeteer = require('puppeteer-core');
   const browser = await puppeteer.launch({ executablePath: env('GIV_CHROMIUM', '/usr/bin/chromium'),
-    args: CHROMIUM_FLAGS, headless: true, protocolTimeout: 120000 });
+    args: CHROMIUM_FLAGS.concat((process.env.GIV_CHROMIUM_EXTRA_FLAGS || '').split(' ').filter(Boolean)),
+    headless: true, protocolTimeout: 120000 });
   return browser;
 }
 
