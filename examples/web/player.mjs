@@ -312,10 +312,11 @@ class Player {
       `mesh      ${c ? `${c.vertexCount} vertices, ${c.triangleCount} triangles` : '-'}`,
       `shown     ${this.displayedFps().toFixed(1)} frames/s, stalls ${this.stalls}, draw ${(this.drawMs || 0).toFixed(1)} ms`,
       `decoded   ${s.framesDecoded || 0} frames (${s.codec || ''}), reconstruct ${(s.reconstructMs || 0).toFixed(2)} ms, picture copy ${(s.copyMs || 0).toFixed(2)} ms`,
-      `network   ${((s.bytesFetched || 0) / 1024).toFixed(0)} / ${((s.size || 0) / 1024).toFixed(0)} KB in ${s.requests || 0} range requests, ${((s.netBytesPerSecond || 0) / 1024).toFixed(0)} KB/s (file needs ${((s.byteRate || 0) / 1024).toFixed(0)} KB/s)`,
+      `network   fetched ${((s.bytesFetched || 0) / 1024).toFixed(0)} KB of a ${((s.size || 0) / 1024).toFixed(0)} KB file in ${s.requests || 0} range requests, ${((s.netBytesPerSecond || 0) / 1024).toFixed(0)} KB/s (file needs ${((s.byteRate || 0) / 1024).toFixed(0)} KB/s)`,
     ].join('\n');
   }
   bindUi() {
+    $('play').textContent = this.playing ? 'Pause' : 'Play';
     $('play').onclick = () => (this.playing ? this.pause() : this.play());
     $('seek').onchange = (e) => this.seek(Number(e.target.value));
     $('tier').onchange = (e) => this.setTier(e.target.value);

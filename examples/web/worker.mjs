@@ -71,6 +71,7 @@ class Pipeline {
     this.skipBefore = 0; // frames before this are decoded but not reconstructed (after a seek)
     this.throttleMs = 0;
     this.withNormals = false; // the page shades with facet normals
+    this.lookahead = 3;
     this.reconstructMs = 0;
     this.copyMs = 0;
     this.frames = 0;
@@ -99,8 +100,9 @@ class Pipeline {
       let timer;
       const woke = await new Promise((r) => { this.waiters.push(() => r(true)); timer = setTimeout(() => r(false), 100); });
       clearTimeout(timer);
-      if (!woke) return;
+      if (!woke) return false;
     }
+    return true;
   }
   async configure(tier, au) {
     const t = this.info.tiers[tier];
@@ -126,7 +128,12 @@ class Pipeline {
     // The chunk copies the bytes: au.data (WebAssembly memory) may change after this call.
     this.vd.decode(new EncodedVideoChunk({ type: au.isIdr ? 'key' : 'delta', timestamp: au.frame, data: au.data }));
     this.pending++;
-    await this.waitFor(() => this.vd.decodeQueueSize <= 2 && this.pending <= 16);
+    // Stay only `lookahead` pictures ahead of the outputs (so the file is fetched as it plays);
+    // when the decoder holds more pictures than that before it outputs one, the wait times out
+    // and the lookahead grows to the decoder's delay.
+    if (!(await this.waitFor(() => this.vd.decodeQueueSize <= 2 && this.pending <= this.lookahead))) {
+      this.lookahead = Math.min(16, this.lookahead + 1);
+    }
   }
   async flush() {
     if (this.tier < 0 || this.vd.state !== 'configured') return;
