@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${GIV_BUILD_DIR:-build}
 JOBS=${GIV_JOBS:-$(nproc)}
-pkgs=(cmake g++ clang pkg-config libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libopenmesh-dev
+pkgs=(cmake make g++ clang pkg-config libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev libopenmesh-dev
       libavcodec-dev libavutil-dev libx264-dev libzstd-dev zstd ffmpeg python3 libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do
