@@ -12,7 +12,9 @@
 #include "commands.hpp"
 #include "container_writer.hpp"
 #include "giv/encoder.hpp"
+#include "giv/giv_dec.h"
 #include "giv_file.hpp"
+#include "output_file.hpp"
 
 namespace giv::cli {
 
@@ -28,7 +30,7 @@ const char kHelp[] =
     "Options:\n"
     "  -o, --output OUT.giv   output file\n"
     "  --tiers N,N,...        grid size of each resolution tier, largest first (default\n"
-    "                         256,128,64; each 3..4096, at most 8 tiers)\n"
+    "                         256,128,64; each 3..2048, largest first, at most 8 tiers)\n"
     "  --bits 10|8            sample bit depth of the geometry images (default 10)\n"
     "  --qp N[,N...]          constant quantizer 0..51 (default 20); a list gives one per tier\n"
     "  --crf N[,N...]         constant rate factor 0..51 instead of --qp (a list: per tier);\n"
@@ -96,6 +98,20 @@ int cmd_encode(int argc, char** argv) {
       }
     }
     if (o.tiers.size() > 8) args.usage_error("--tiers: at most 8 tiers");
+    // What libdec decodes by default (giv_settings.max_grid_size), largest first as the format's
+    // tiers are ordered: a file the decoder and `giv verify` would refuse is not written.
+    giv_settings dec_defaults;
+    giv_default_settings(&dec_defaults);
+    const int kMaxDecodableGrid = int(dec_defaults.max_grid_size);
+    for (size_t t = 0; t < o.tiers.size(); ++t) {
+      if (o.tiers[t] > kMaxDecodableGrid)
+        args.usage_error("--tiers: " + std::to_string(o.tiers[t]) + " exceeds " +
+                         std::to_string(kMaxDecodableGrid) +
+                         ", the largest grid libdec decodes by default (max_grid_size)");
+      if (t > 0 && o.tiers[t] >= o.tiers[t - 1])
+        args.usage_error("--tiers: " + args.str("--tiers") +
+                         " is not largest first (each tier smaller than the one before)");
+    }
   }
   o.bit_depth = int(args.integer("--bits", 8, 10, 10));
   if (o.bit_depth != 8 && o.bit_depth != 10)
@@ -166,20 +182,10 @@ int cmd_encode(int argc, char** argv) {
   enc::TriMesh mesh;
   check(enc::read_mesh(inputs[0], &mesh));
 
-  writer::FileSink sink(out);
-  if (!sink.ok()) fail(kExitIo, "cannot create '" + out + "': " + std::strerror(errno));
-  bool keep_output = false;
-  struct Cleanup {
-    const std::string& path;
-    bool& keep;
-    ~Cleanup() {
-      if (!keep) {
-        std::error_code ec;
-        std::filesystem::remove(path, ec);
-      }
-    }
-  } cleanup{out, keep_output};
-
+  // A temporary file beside OUT, renamed over it at the end: a failed, interrupted or killed
+  // encode leaves an existing OUT as it was (a pipe or device is written as a stream).
+  OutputFile output(out, inputs);
+  writer::FileSink sink(output.file());
   Progress progress("encode", long(inputs.size()));
   std::mutex warn_mutex;
   o.progress = [&](const FrameStats& s) {
@@ -200,19 +206,26 @@ int cmd_encode(int argc, char** argv) {
   }
   check(encoder->finish());
   if (!sink.close()) fail(kExitIo, "cannot write '" + out + "'");
+  output.commit();
   progress.finish();
-  keep_output = true;
 
   const EncoderSummary& sum = encoder->summary();
-  const uint64_t bytes = file_size(out);
+  const uint64_t bytes = output.streaming() ? sum.total_bytes : file_size(out);
   const double secs = sum.seconds > 0 ? sum.seconds : progress.seconds();
   std::printf("encode: %d frames -> %s: %s (%llu bytes), %d segment(s), %d layout(s)\n", sum.frames,
               out.c_str(), human_bytes(bytes).c_str(), static_cast<unsigned long long>(bytes),
               sum.segments, sum.layouts);
-  // Bytes per tier as `giv info` counts them (H.264 bytes, without chunk framing).
-  const GivFile written = parse_giv(read_file(out));
+  // Bytes per tier as `giv info` counts them (H.264 bytes, without chunk framing), read back
+  // through libdec; a stream output cannot be read back.
+  std::vector<uint64_t> tier_bytes = sum.tier_bytes;
+  if (!output.streaming()) {
+    const GivFile written = scan_giv(out);
+    if (!written.ok())
+      fail(kExitInternal, "the file written does not read back: " + written.problems[0]);
+    tier_bytes = written.tier_bytes;
+  }
   for (size_t t = 0; t < o.tiers.size(); ++t) {
-    const uint64_t tb = t < written.tier_bytes.size() ? written.tier_bytes[t] : 0;
+    const uint64_t tb = t < tier_bytes.size() ? tier_bytes[t] : 0;
     std::printf("  tier %zu: %dx%d %d-bit: %llu bytes of H.264 (%.0f B/frame)\n", t, o.tiers[t],
                 o.tiers[t], o.bit_depth, static_cast<unsigned long long>(tb),
                 sum.frames ? double(tb) / sum.frames : 0.0);

@@ -1,6 +1,8 @@
 // giv verify: every chunk CRC, the structure, and a full decode of every tier with a topology
 // check of each mesh (watertight where the layout has no open boundary run).
+#include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,9 +18,10 @@ namespace {
 const char kHelp[] =
     "Usage: giv verify IN.giv\n"
     "\n"
-    "Checks the CRC-32C of every chunk and the structure (one access unit per frame and tier, an\n"
-    "IDR at every segment start, a layout for every segment), then decodes every frame of every\n"
-    "tier through libdec and checks each mesh: at least one triangle, finite coordinates, and —\n"
+    "Reads the file once through libdec, one decoder per tier: every chunk's CRC-32C and the\n"
+    "structure (one access unit per frame and tier, an IDR at every segment start, a layout for\n"
+    "every segment, the index against every chunk it names), and decodes every frame of every\n"
+    "tier, checking each mesh: at least one triangle, finite coordinates, and —\n"
     "where the frame's layout has no open boundary run (the source was closed) — watertight:\n"
     "0 boundary edges, no non-manifold edge, Euler characteristic 2 - 2 * genus.\n"
     "Exit status 0 when everything holds; 5 for a corrupt file, 1 for a failed mesh check, each\n"
@@ -53,96 +56,95 @@ int cmd_verify(int argc, char** argv) {
   args.expect_positional(1, 1, "IN.giv");
   const std::string path = args.positional()[0];
 
-  // 1. Chunks and structure, independently of libdec.
-  DecodedFile file(path);
-  const GivFile g = parse_giv(file.bytes());
-  std::vector<std::string> problems = g.problems;
-  const int frames = g.frame_count();
-  const size_t tiers = g.sequence.tiers.size();
-  if (g.ok()) {
-    if (int(g.frames.size()) != frames)
-      problems.push_back("frame records cover " + std::to_string(g.frames.size()) +
-                         " frames, the sequence header says " + std::to_string(frames));
-    std::vector<int> per_tier(tiers, 0);
-    for (const auto& u : g.units) ++per_tier[u.tier];
-    for (size_t t = 0; t < tiers; ++t)
-      if (per_tier[t] != frames)
-        problems.push_back("tier " + std::to_string(t) + " has " + std::to_string(per_tier[t]) +
-                           " access units for " + std::to_string(frames) + " frames");
-    for (const auto& s : g.segments) {
-      if (!g.layouts.count(s.header.layout_id))
-        problems.push_back("segment " + std::to_string(s.header.segment_index) + ": layout " +
-                           std::to_string(s.header.layout_id) + " is missing");
-      for (size_t t = 0; t < tiers; ++t) {
-        bool seen = false;
-        for (const auto& u : g.units)
-          if (u.segment == s.header.segment_index && u.tier == t) {
-            if (!u.idr)
-              problems.push_back("segment " + std::to_string(s.header.segment_index) + " tier " +
-                                 std::to_string(t) + ": first access unit (frame " +
-                                 std::to_string(u.frame) + ") is not an IDR");
-            seen = true;
-            break;
-          }
-        if (!seen)
-          problems.push_back("segment " + std::to_string(s.header.segment_index) + " tier " +
-                             std::to_string(t) + " has no access unit");
+  // One pass over the file, one decoder per tier (libdec checks every chunk, CRC, limit and
+  // the structure; with the index loaded first, every index entry against the chunk it names).
+  GivInput in(path);
+  std::vector<uint8_t> head;
+  const giv_sequence_info info = probe_input(&in, &head);
+  if (!in.regular()) fail(kExitIo, "'" + path + "' is not a regular file: verify reads its index first");
+  std::vector<uint8_t> indx;
+  uint64_t index_offset = 0;
+  const bool has_index = in.read_index(&indx, &index_offset);
+  const uint32_t tiers = info.tier_count;
+  const uint32_t frames = info.frame_count;
+  std::vector<std::unique_ptr<TierDecoder>> decs;
+  std::vector<TierDecoder*> ptrs;
+  std::vector<std::string> problems;
+  struct TierCheck {
+    std::vector<bool> seen;
+    uint32_t decoded = 0, closed = 0;
+    long vmin = -1, vmax = 0;
+  };
+  std::vector<TierCheck> checks(tiers);
+  std::string mesh_failure;
+  uint64_t from = 0;
+  Progress progress("verify", frames == GIV_UNKNOWN_COUNT ? -1 : long(frames));
+  for (uint32_t t = 0; t < tiers; ++t) {
+    decs.push_back(std::make_unique<TierDecoder>("tier " + std::to_string(t), t, true, false));
+    TierDecoder* d = decs.back().get();
+    ptrs.push_back(d);
+    enc::TriMesh mesh;
+    d->on_mesh = [&, t, d, mesh](uint32_t frame, const giv_avc_mesh& m) mutable {
+      TierCheck& c = checks[t];
+      const std::string where = "tier " + std::to_string(t) + " (" +
+                                std::to_string(info.tiers[t].grid_size) + "x" +
+                                std::to_string(info.tiers[t].grid_size) + ") frame " +
+                                std::to_string(frame) + ": ";
+      if (frame >= c.seen.size()) c.seen.resize(size_t(frame) + 1, false);
+      if (c.seen[frame]) {
+        if (mesh_failure.empty()) mesh_failure = where + "decoded twice";
+        return;
       }
+      c.seen[frame] = true;
+      giv_frame_info fi;
+      const bool known = giv_decoder_get_frame_info(d->dec(), frame, &fi) == GIV_OK;
+      const bool closed = known && t < fi.tier_count && fi.open_segments[t] == 0;
+      to_trimesh(m, &mesh);
+      const std::string bad = mesh_problem(mesh, known ? int(fi.genus) : 0, closed);
+      if (!bad.empty() && mesh_failure.empty()) mesh_failure = where + bad;
+      c.closed += closed;
+      ++c.decoded;
+      c.vmin = c.vmin < 0 ? long(mesh.V.size()) : std::min(c.vmin, long(mesh.V.size()));
+      c.vmax = std::max(c.vmax, long(mesh.V.size()));
+      if (t == 0) progress.update(c.decoded);
+    };
+    if (!d->start(head.data(), head.size())) {
+      problems.push_back(d->error());
+      continue;
     }
+    if (has_index) {
+      d->load_index(indx);
+      if (t == 0)  // the same index for every tier: its problem once
+        for (const std::string& w : d->warnings()) problems.push_back(w);
+    }
+    from = d->seek(0);
   }
+  feed_all(&in, ptrs, from);
+  progress.finish();
+  for (TierDecoder* d : ptrs)
+    if (d->failed()) problems.push_back(d->error());
   if (!problems.empty()) {
     std::string all;
     for (const auto& p : problems) all += "\n  " + p;
     fail(kExitBadStream, "'" + path + "' FAILED: " + std::to_string(problems.size()) +
                              " problem(s) in the container:" + all);
   }
-  std::printf("verify: %s: %d chunks, all CRCs good, %d frames, %zu tier(s), %zu segment(s)\n",
-              path.c_str(), g.chunks, frames, tiers, g.segments.size());
-
-  // 2. Decode every tier and check every mesh.
-  for (uint32_t t = 0; t < tiers; ++t) {
-    file.open_tier(t);
-    Progress progress("verify tier " + std::to_string(t), frames);
-    enc::TriMesh mesh;
-    uint32_t frame = 0;
-    int decoded = 0, closed_checked = 0;
-    long vmin = -1, vmax = 0;
-    std::vector<bool> seen(frames, false);
-    while (file.next(&mesh, &frame)) {
-      if (frame >= uint32_t(frames) || seen[frame])
-        fail(kExitCheckFailed, "'" + path + "' FAILED: tier " + std::to_string(t) +
-                                   " returned frame " + std::to_string(frame) +
-                                   " twice or out of range");
-      seen[frame] = true;
-      const fmt::FrameRecord& rec = g.frames[frame];
-      auto it = g.layouts.find(rec.layout_id);
-      const bool closed = it != g.layouts.end() && t < it->second.unmated_segments.size() &&
-                          it->second.unmated_segments[t] == 0;
-      const int genus = it != g.layouts.end() ? it->second.layout.genus : 0;
-      const std::string bad = mesh_problem(mesh, genus, closed);
-      if (!bad.empty())
-        fail(kExitCheckFailed, "'" + path + "' FAILED: tier " + std::to_string(t) + " (" +
-                                   std::to_string(g.sequence.tiers[t].grid_size) + "x" +
-                                   std::to_string(g.sequence.tiers[t].grid_size) + ") frame " +
-                                   std::to_string(frame) + ": " + bad);
-      closed_checked += closed;
-      ++decoded;
-      vmin = vmin < 0 ? long(mesh.V.size()) : std::min(vmin, long(mesh.V.size()));
-      vmax = std::max(vmax, long(mesh.V.size()));
-      progress.update(decoded);
-    }
-    progress.finish();
-    if (decoded != frames)
+  if (!mesh_failure.empty()) fail(kExitCheckFailed, "'" + path + "' FAILED: " + mesh_failure);
+  for (uint32_t t = 0; t < tiers; ++t)
+    if (frames != GIV_UNKNOWN_COUNT && checks[t].decoded != frames)
       fail(kExitCheckFailed, "'" + path + "' FAILED: tier " + std::to_string(t) + " decoded " +
-                                 std::to_string(decoded) + " of " + std::to_string(frames) +
-                                 " frames");
+                                 std::to_string(checks[t].decoded) + " of " +
+                                 std::to_string(frames) + " frames");
+  std::printf("verify: %s: all CRCs good, %u frames, %u tier(s)%s\n", path.c_str(),
+              checks.empty() ? 0 : checks[0].decoded, tiers,
+              has_index ? ", index matches every chunk" : ", no index");
+  for (uint32_t t = 0; t < tiers; ++t)
     std::printf(
-        "  tier %u (%ux%u, %u-bit): %d frames decoded, %ld..%ld vertices, %d watertight "
-        "as required, %d with open boundaries (not checked)\n",
-        t, unsigned(g.sequence.tiers[t].grid_size), unsigned(g.sequence.tiers[t].grid_size),
-        unsigned(g.sequence.tiers[t].bit_depth), decoded, vmin, vmax, closed_checked,
-        decoded - closed_checked);
-  }
+        "  tier %u (%ux%u, %u-bit): %u frames decoded, %ld..%ld vertices, %u watertight "
+        "as required, %u with open boundaries (not checked)\n",
+        t, unsigned(info.tiers[t].grid_size), unsigned(info.tiers[t].grid_size),
+        unsigned(info.tiers[t].bit_depth), checks[t].decoded, checks[t].vmin, checks[t].vmax,
+        checks[t].closed, checks[t].decoded - checks[t].closed);
   std::printf("verify: OK\n");
   return kExitOk;
 }

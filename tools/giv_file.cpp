@@ -1,286 +1,82 @@
-// Chunk walker for .giv files (layouts per libdec/src/format.h; normative text in spec/).
 #include "giv_file.hpp"
 
-#include <zstd.h>
-
-#include <cstring>
+#include <memory>
 
 namespace giv::cli {
 
-namespace {
-
-constexpr size_t kMaxRaw = 64u << 20;  // bound on decompressed metadata a tool will hold
-
-uint16_t rd16(const uint8_t* p) {
-  return uint16_t(p[0] | p[1] << 8);
-}
-uint32_t rd32(const uint8_t* p) {
-  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
-}
-uint64_t rd64(const uint8_t* p) {
-  return uint64_t(rd32(p)) | uint64_t(rd32(p + 4)) << 32;
-}
-
-std::string at(uint32_t tag, uint64_t offset) {
-  return tag_name(tag) + " chunk at byte " + std::to_string(offset);
-}
-
-// Decompresses a zstd frame of exactly raw_size bytes; false (with *why) otherwise.
-bool unzstd(const uint8_t* src, size_t n, uint32_t raw_size, std::vector<uint8_t>* out,
-            std::string* why) {
-  if (raw_size > kMaxRaw) {
-    *why = "raw_size " + std::to_string(raw_size) + " is too large";
-    return false;
-  }
-  out->assign(raw_size, 0);
-  const size_t got = ZSTD_decompress(out->data(), out->size(), src, n);
-  if (ZSTD_isError(got)) {
-    *why = std::string("zstd: ") + ZSTD_getErrorName(got);
-    return false;
-  }
-  if (got != raw_size) {
-    *why = "zstd frame holds " + std::to_string(got) + " bytes, raw_size says " +
-           std::to_string(raw_size);
-    return false;
-  }
-  return true;
-}
-
-bool parse_layout(const std::vector<uint8_t>& raw, fmt::Layout* l, std::string* why) {
-  size_t pos = 0;
-  auto need = [&](size_t n) {
-    if (raw.size() - pos < n) {
-      *why = "layout body ends early";
-      return false;
-    }
-    return true;
-  };
-  if (!need(fmt::kLayoutFixedSize)) return false;
-  l->genus = raw[0];
-  l->node_count = rd16(&raw[2]);
-  const uint16_t paths = rd16(&raw[4]);
-  const uint8_t tiers = raw[6];
-  pos = 8;
-  if (!need(size_t(paths) * 4)) return false;
-  l->paths.resize(paths);
-  for (auto& p : l->paths) {
-    p.start_node = rd16(&raw[pos]);
-    p.end_node = rd16(&raw[pos + 2]);
-    pos += 4;
-  }
-  l->tiers.resize(tiers);
-  for (auto& t : l->tiers) {
-    if (!need(4)) return false;
-    t.grid_size = rd16(&raw[pos]);
-    const uint16_t n = rd16(&raw[pos + 2]);
-    pos += 4;
-    if (!need(size_t(n) * 12)) return false;
-    t.segments.resize(n);
-    for (auto& s : t.segments) {
-      s.start = rd32(&raw[pos]);
-      s.length = rd32(&raw[pos + 4]);
-      s.path = rd16(&raw[pos + 8]);
-      s.reversed = raw[pos + 10] & fmt::kLayoutSegmentReversed;
-      pos += 12;
-    }
-  }
-  if (pos != raw.size()) {
-    *why = "layout body has " + std::to_string(raw.size() - pos) + " trailing bytes";
-    return false;
-  }
-  return true;
-}
-
-}  // namespace
-
-std::string tag_name(uint32_t tag) {
-  std::string s;
-  for (int i = 0; i < 4; ++i) {
-    const char c = char((tag >> (8 * i)) & 0xFF);
-    s += (c >= 32 && c < 127) ? c : '?';
-  }
-  return s;
-}
-
-uint32_t crc32c(const uint8_t* data, size_t size, uint32_t crc) {
-  static uint32_t table[256];
-  static bool init = false;
-  if (!init) {
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (c & 1 ? 0x82F63B78u : 0);
-      table[i] = c;
-    }
-    init = true;
-  }
-  crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
-  return ~crc;
-}
-
-int GivFile::frame_count() const {
-  if (have_sequence && sequence.frame_count != fmt::kUnknownCount) return int(sequence.frame_count);
-  return int(frames.size());
-}
-
-GivFile parse_giv(const std::vector<uint8_t>& data) {
+GivFile scan_giv(const std::string& path) {
   GivFile g;
-  g.bytes = data.size();
-  if (data.size() < fmt::kFileHeaderSize || std::memcmp(data.data(), fmt::kMagic, 4) != 0) {
-    g.problems.push_back("not a GIV file (the first bytes are not \\x89GIV)");
+  GivInput in(path);
+  std::vector<uint8_t> head;
+  giv_sequence_info probe{};
+  try {
+    probe = probe_input(&in, &head);
+  } catch (const Failure& f) {
+    if (f.exit_code == kExitIo) throw;
+    g.problems.push_back(f.message);
+    g.status = GIV_ERR_CORRUPT;
+    g.bytes = in.size();
     return g;
   }
-  g.version_major = data[4];
-  g.version_minor = data[5];
-  if (g.version_major != fmt::kVersionMajor) {
-    g.problems.push_back("unsupported GIV version " + std::to_string(g.version_major) + "." +
-                         std::to_string(g.version_minor));
-    return g;
+  // One decoder per tier; a pipe is not probed: its first decoder finds the tier count, and the
+  // others are added by a second pass only for files (a pipe reports tier 0's bytes only).
+  const uint32_t tiers = probe.tier_count ? probe.tier_count : 1;
+  std::vector<std::unique_ptr<TierDecoder>> decs;
+  std::vector<TierDecoder*> ptrs;
+  uint64_t from = 0;
+  for (uint32_t t = 0; t < tiers; ++t) {
+    decs.push_back(std::make_unique<TierDecoder>("tier " + std::to_string(t), t, false, false));
+    ptrs.push_back(decs.back().get());
   }
-  g.metadata_bytes = fmt::kFileHeaderSize;
-  size_t pos = fmt::kFileHeaderSize;
-  uint32_t current_segment = 0;
-  bool in_segment = false;
-  while (pos < data.size()) {
-    if (data.size() - pos < fmt::kChunkOverhead) {
-      g.problems.push_back("file is truncated: it ends inside a chunk header at byte " +
-                           std::to_string(pos));
-      break;
-    }
-    const uint32_t tag = rd32(&data[pos]);
-    const uint32_t size = rd32(&data[pos + 4]);
-    if (size > fmt::kMaxChunkSize || data.size() - pos - fmt::kChunkOverhead < size) {
-      g.problems.push_back(at(tag, pos) + ": size " + std::to_string(size) +
-                           " runs past the end of the file (truncated?)");
-      break;
-    }
-    const uint8_t* p = &data[pos + fmt::kChunkHeaderSize];
-    const uint32_t stored_crc = rd32(p + size);
-    uint32_t crc = crc32c(&data[pos], 4);
-    crc = crc32c(p, size, crc);
-    ++g.chunks;
-    const uint64_t offset = pos;
-    pos += fmt::kChunkOverhead + size;
-    if (crc != stored_crc) {
-      ++g.crc_errors;
-      g.problems.push_back(at(tag, offset) + ": CRC-32C mismatch");
-      continue;
-    }
-    std::string why;
-    if (tag == fmt::kTagAccessUnit) {
-      if (size < fmt::kAccessUnitHeaderSize + 1) {
-        g.problems.push_back(at(tag, offset) + ": too short");
-        continue;
-      }
-      GivAccessUnit u;
-      u.tier = p[0];
-      u.idr = p[1] & fmt::kAccessUnitIdr;
-      u.frame = rd32(p + 4);
-      u.segment = current_segment;
-      u.offset = offset;
-      u.bytes = size - uint32_t(fmt::kAccessUnitHeaderSize);
-      if (!in_segment) g.problems.push_back(at(tag, offset) + ": access unit before any SEGM");
-      if (u.tier >= g.tier_bytes.size()) {
-        g.problems.push_back(at(tag, offset) + ": tier " + std::to_string(u.tier) +
-                             " is not in the sequence header");
-        continue;
-      }
-      g.tier_bytes[u.tier] += u.bytes;
-      g.tier_chunk_bytes[u.tier] += size + fmt::kChunkOverhead;
-      g.units.push_back(u);
-      continue;
-    }
-    g.metadata_bytes += size + fmt::kChunkOverhead;
-    if (tag == fmt::kTagSequenceHeader) {
-      if (size < fmt::kSequenceHeaderFixedSize) {
-        g.problems.push_back(at(tag, offset) + ": too short");
-        continue;
-      }
-      g.have_sequence = true;
-      g.sequence.fps_num = rd32(p);
-      g.sequence.fps_den = rd32(p + 4);
-      g.sequence.frame_count = rd32(p + 8);
-      const uint8_t tiers = p[12];
-      g.sequence.quant_mode = p[13];
-      if (size < fmt::kSequenceHeaderFixedSize + tiers * fmt::kTierInfoSize) {
-        g.problems.push_back(at(tag, offset) + ": too short for " + std::to_string(tiers) +
-                             " tiers");
-        continue;
-      }
-      g.sequence.tiers.resize(tiers);
-      for (int t = 0; t < tiers; ++t) {
-        const uint8_t* ti = p + fmt::kSequenceHeaderFixedSize + t * fmt::kTierInfoSize;
-        g.sequence.tiers[t].grid_size = rd16(ti);
-        g.sequence.tiers[t].bit_depth = ti[2];
-        g.sequence.tiers[t].profile_idc = ti[3];
-      }
-      g.tier_bytes.assign(tiers, 0);
-      g.tier_chunk_bytes.assign(tiers, 0);
-    } else if (tag == fmt::kTagSegmentHeader) {
-      if (size < fmt::kSegmentHeaderSize) {
-        g.problems.push_back(at(tag, offset) + ": too short");
-        continue;
-      }
-      GivSegment s;
-      s.offset = offset;
-      s.header.segment_index = rd32(p);
-      s.header.first_frame = rd32(p + 4);
-      s.header.frame_count = rd32(p + 8);
-      s.header.layout_id = rd32(p + 12);
-      current_segment = s.header.segment_index;
-      in_segment = true;
-      g.segments.push_back(s);
-    } else if (tag == fmt::kTagLayout) {
-      std::vector<uint8_t> raw;
-      GivLayoutSummary ls;
-      if (size < fmt::kLayoutFixedSize || !unzstd(p + 8, size - 8, rd32(p + 4), &raw, &why) ||
-          !parse_layout(raw, &ls.layout, &why)) {
-        g.problems.push_back(at(tag, offset) + ": " + (why.empty() ? "too short" : why));
-        continue;
-      }
-      ls.layout.id = rd32(p);
-      for (const auto& t : ls.layout.tiers) {
-        std::vector<int> uses(ls.layout.paths.size(), 0);
-        for (const auto& s : t.segments)
-          if (s.path < uses.size()) ++uses[s.path];
-        int unmated = 0;
-        for (const auto& s : t.segments)
-          if (s.path < uses.size() && uses[s.path] == 1) ++unmated;
-        ls.unmated_segments.push_back(unmated);
-      }
-      g.layouts[ls.layout.id] = ls;
-    } else if (tag == fmt::kTagFrameRecords) {
-      std::vector<uint8_t> raw;
-      if (size < 4 || !unzstd(p + 4, size - 4, rd32(p), &raw, &why)) {
-        g.problems.push_back(at(tag, offset) + ": " + (why.empty() ? "too short" : why));
-        continue;
-      }
-      if (raw.size() % fmt::kFrameRecordSize != 0) {
-        g.problems.push_back(at(tag, offset) + ": records are not 24 bytes each");
-        continue;
-      }
-      for (size_t k = 0; k < raw.size(); k += fmt::kFrameRecordSize) {
-        fmt::FrameRecord r;
-        r.layout_id = rd32(&raw[k]);
-        r.flags = rd32(&raw[k + 4]);
-        std::memcpy(r.origin, &raw[k + 8], 12);
-        std::memcpy(&r.extent, &raw[k + 20], 4);
-        g.frames.push_back(r);
-      }
-    } else if (tag == fmt::kTagIndex) {
-      g.has_index = true;
-      g.index_offset = offset;
-    } else if (tag == fmt::kTagTail) {
-      if (size >= 8 && rd64(p) != g.index_offset)
-        g.problems.push_back(at(tag, offset) + ": index_offset " + std::to_string(rd64(p)) +
-                             " does not point at the INDX chunk");
-    } else if ((tag & 0xFF) >= 'a' && (tag & 0xFF) <= 'z') {  // ancillary
-      ++g.ancillary_chunks;
-    } else {
-      g.problems.push_back(at(tag, offset) + ": unknown critical chunk");
+  g.tier_bytes.assign(tiers, 0);
+  std::vector<uint8_t> indx;
+  uint64_t index_at = 0;
+  const bool has_index = in.read_index(&indx, &index_at);
+  for (uint32_t t = 0; t < tiers; ++t) {
+    TierDecoder* d = ptrs[t];
+    d->on_unit = [&g, t](const giv_access_unit& au, giv_decoder* dec) {
+      g.tier_bytes[t] += au.size;
+      if (t != 0) return;
+      g.frames_seen = std::max(g.frames_seen, au.frame + 1);
+      if (au.is_idr) g.keyframes.push_back(au.frame);
+      if (!g.segments.empty() && g.segments.back().index == au.segment) return;
+      giv_frame_info fi;
+      if (giv_decoder_get_frame_info(dec, au.frame, &fi) != GIV_OK) return;
+      g.segments.push_back({fi.segment, fi.first_frame, fi.frame_count, fi.layout_id,
+                            fi.segment_offset});
+      if (g.layouts.count(fi.layout_id)) return;
+      GivLayoutSummary& l = g.layouts[fi.layout_id];
+      l.id = fi.layout_id;
+      l.genus = fi.genus;
+      l.nodes = fi.node_count;
+      l.paths = fi.path_count;
+      l.segments.assign(fi.boundary_segments, fi.boundary_segments + fi.tier_count);
+      l.open.assign(fi.open_segments, fi.open_segments + fi.tier_count);
+    };
+    if (in.regular()) {
+      // The index first, so that libdec checks every entry against the chunk it names.
+      if (d->start(head.data(), head.size()) && has_index) d->load_index(indx);
+      if (!d->warnings().empty() && t == 0) g.problems.push_back(d->warnings()[0]);
+      from = d->seek(0);
     }
   }
-  if (!g.have_sequence) g.problems.push_back("no sequence header (SEQH)");
+  feed_all(&in, ptrs, from);
+  g.bytes = in.regular() ? in.size() : in.offset();
+  for (TierDecoder* d : ptrs) {
+    if (d->failed() && g.problems.empty()) g.status = d->status();
+    if (d->failed()) g.problems.push_back(d->error());
+  }
+  g.info = probe.tier_count ? probe : ptrs[0]->info();
+  g.have_sequence = g.info.tier_count > 0;
+  if (g.have_sequence) {
+    giv_sequence_info now;
+    if (giv_decoder_get_info(ptrs[0]->dec(), &now) == GIV_OK) {
+      g.has_index = now.index_loaded != 0;
+      if (g.info.frame_count == GIV_UNKNOWN_COUNT) g.info.frame_count = now.frame_count;
+    }
+    g.tier_bytes.resize(g.info.tier_count, 0);
+  }
+  if (g.has_index && has_index) g.index_offset = index_at;
   return g;
 }
 

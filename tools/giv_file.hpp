@@ -1,6 +1,7 @@
-// An independent walk over a whole .giv file for `giv info` and `giv verify`: every chunk with its
-// CRC-32C, the sequence/segment/layout/frame metadata and the access-unit table. Never throws on
-// bad input: what is wrong goes to `problems`, each naming the chunk and its byte offset.
+// What `giv info` reports on a .giv file, gathered through libdec's public C API (one decoder per
+// tier, fed the file once, in pieces: memory stays bounded whatever the file or pipe holds).
+// libdec checks every chunk, CRC and limit; the first problem it finds is kept, naming the chunk
+// and its byte offset.
 #ifndef GIV_TOOLS_GIV_FILE_HPP
 #define GIV_TOOLS_GIV_FILE_HPP
 
@@ -9,54 +10,43 @@
 #include <string>
 #include <vector>
 
-#include "../libdec/src/format.h"
+#include "decode_util.hpp"
 
 namespace giv::cli {
 
-struct GivAccessUnit {
-  uint8_t tier = 0;
-  bool idr = false;
-  uint32_t frame = 0;
-  uint32_t segment = 0;
-  uint64_t offset = 0;  // of the VIDU chunk
-  uint32_t bytes = 0;   // H.264 bytes
-};
-
-struct GivSegment {
-  fmt::SegmentHeader header;
+struct GivSegmentSummary {
+  uint32_t index = 0, first_frame = 0, frame_count = 0, layout_id = 0;
   uint64_t offset = 0;  // of the SEGM chunk
 };
 
 struct GivLayoutSummary {
-  fmt::Layout layout;
-  // Per tier: segments whose path appears once (open-boundary runs, no mate after cutting).
-  std::vector<int> unmated_segments;
+  uint32_t id = 0, genus = 0, nodes = 0, paths = 0;
+  std::vector<uint32_t> segments;  // boundary segments per tier
+  std::vector<uint32_t> open;      // of those, open boundary runs (no mate), per tier
 };
 
 struct GivFile {
-  uint64_t bytes = 0;
-  int version_major = -1, version_minor = -1;
+  uint64_t bytes = 0;  // read
   bool have_sequence = false;
-  fmt::SequenceHeader sequence;
-  std::vector<GivSegment> segments;
+  giv_sequence_info info{};
+  std::vector<GivSegmentSummary> segments;
   std::map<uint32_t, GivLayoutSummary> layouts;
-  std::vector<fmt::FrameRecord> frames;  // concatenated FREC records, in frame order
-  std::vector<GivAccessUnit> units;
-  std::vector<uint64_t> tier_bytes;        // H.264 bytes per tier
-  std::vector<uint64_t> tier_chunk_bytes;  // VIDU chunk bytes per tier (with framing)
-  uint64_t metadata_bytes = 0;             // everything that is not a VIDU chunk
-  int chunks = 0, crc_errors = 0, ancillary_chunks = 0;
+  std::vector<uint64_t> tier_bytes;  // H.264 bytes per tier
+  std::vector<uint32_t> keyframes;   // frames of tier 0's IDR access units
+  uint32_t frames_seen = 0;          // frames of tier 0's access units
   bool has_index = false;
   uint64_t index_offset = 0;
-  std::vector<std::string> problems;
+  std::vector<std::string> problems;  // empty: libdec read the whole file without error
+  giv_status status = GIV_OK;         // of the first problem
 
   bool ok() const { return problems.empty(); }
-  int frame_count() const;  // from SEQH, else the frames seen
+  uint32_t frame_count() const {
+    return info.frame_count != GIV_UNKNOWN_COUNT ? info.frame_count : frames_seen;
+  }
 };
 
-GivFile parse_giv(const std::vector<uint8_t>& data);
-uint32_t crc32c(const uint8_t* data, size_t size, uint32_t crc = 0);
-std::string tag_name(uint32_t tag);
+// Fails (kExitIo) only when the input cannot be read; everything else goes to problems.
+GivFile scan_giv(const std::string& path);
 
 }  // namespace giv::cli
 

@@ -8,6 +8,7 @@ extern "C" {
 #include <libavutil/pixfmt.h>
 }
 
+#include <climits>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -22,6 +23,7 @@ struct giv_avc_decoder {
   std::deque<AVFrame*> pending;  // frames pulled early because send needed room
   bool draining = false;
   bool threads_multi = false;
+  uint32_t width = 0, height = 0;  // giv_avc_set_picture_size; 0: any
 
   ~giv_avc_decoder() {
     for (AVFrame* f : pending) av_frame_free(&f);
@@ -112,6 +114,18 @@ void giv_avc_destroy(giv_avc_decoder** dec) {
   *dec = nullptr;
 }
 
+giv_status giv_avc_set_picture_size(giv_avc_decoder* d, uint32_t width, uint32_t height) {
+  if (!d || (width == 0) != (height == 0) || width > 65536 || height > 65536)
+    return GIV_ERR_INVALID_ARG;
+  d->width = width;
+  d->height = height;
+  // libavcodec checks max_pixels when a parameter set sets the dimensions, before it allocates;
+  // its buffers are padded (the width to a multiple of up to 64 samples, the height of 16 or 32),
+  // so the bound leaves room for that; receive checks the exact size.
+  d->ctx->max_pixels = width ? (int64_t(width) + 128) * (int64_t(height) + 64) : INT_MAX;
+  return GIV_OK;
+}
+
 giv_status giv_avc_send(giv_avc_decoder* d, const uint8_t* data, size_t size, uint32_t frame) {
   if (!d || !data || size == 0 || size > (1u << 30)) return GIV_ERR_INVALID_ARG;
   if (d->draining) return GIV_ERR_INVALID_ARG;  // receive until GIV_END_OF_STREAM first
@@ -155,6 +169,8 @@ giv_status giv_avc_receive(giv_avc_decoder* d, giv_picture* picture, uint32_t* f
   int64_t pts = d->out->pts;
   if (pts == AV_NOPTS_VALUE) pts = d->out->best_effort_timestamp;
   if (frame) *frame = pts >= 0 && pts <= int64_t(UINT32_MAX) ? static_cast<uint32_t>(pts) : 0;
+  if (d->width && (uint32_t(d->out->width) != d->width || uint32_t(d->out->height) != d->height))
+    return GIV_ERR_CORRUPT;
   return to_picture(d->out, picture);
 }
 

@@ -76,6 +76,8 @@ giv_status open_impl(std::vector<uint8_t> bytes, uint32_t tier, const giv_settin
   }
   if (s == GIV_OK) s = giv_decoder_select_tier(f->dec, tier);
   if (s == GIV_OK) s = giv_decoder_mesh_capacity(f->dec, tier, &f->max_v, &f->max_t);
+  if (s == GIV_OK && tier < info.tier_count)
+    s = giv_avc_set_picture_size(f->avc, info.tiers[tier].grid_size, info.tiers[tier].grid_size);
   if (s == GIV_OK) {
     try {
       f->positions.resize(size_t(f->max_v) * 3);

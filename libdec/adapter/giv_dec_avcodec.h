@@ -30,6 +30,14 @@ GIV_NODISCARD giv_status giv_avc_create(int threads, giv_avc_decoder** out);
 /* Frees the decoder and sets *dec to NULL. Accepts NULL and a pointer to NULL. */
 void giv_avc_destroy(giv_avc_decoder** dec);
 
+/* Bounds the pictures the decoder accepts to width x height samples (0, 0: no bound beyond
+ * libavcodec's). Call it with the tier's grid_size before sending access units of a stream that
+ * may be hostile: a sequence parameter set announcing a larger picture then fails at once
+ * (giv_avc_send or giv_avc_receive return GIV_ERR_CORRUPT) instead of allocating for it, and a
+ * picture of another size than the bound is refused by giv_avc_receive (GIV_ERR_CORRUPT). */
+GIV_NODISCARD giv_status giv_avc_set_picture_size(giv_avc_decoder* dec, uint32_t width,
+                                                  uint32_t height);
+
 /* Sends one access unit (Annex B bytes; copied). frame is carried to the picture it decodes to.
  * GIV_ERR_CORRUPT: libavcodec rejected the bytes (the decoder stays usable; send the next IDR). */
 GIV_NODISCARD giv_status giv_avc_send(giv_avc_decoder* dec, const uint8_t* data, size_t size,

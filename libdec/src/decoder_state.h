@@ -122,6 +122,8 @@ struct DecoderState {
   giv_status on_index(const Chunk& c);
   giv_status on_tail(const Chunk& c);
   giv_status check_index_against_seen(const fmt::Index& idx, std::string* message) const;
+  // With an index loaded: the VIDU chunk just parsed must be where its entry says (inspect.cpp).
+  giv_status check_index_entry(const Chunk& c, const AccessUnitHeader& au);
   giv_status push(const uint8_t* data, size_t size, size_t* consumed);
   giv_status reconstruct(uint32_t frame, const giv_picture* picture, giv_mesh* mesh);
 
@@ -155,6 +157,11 @@ struct DecoderState {
   bool index_loaded = false;
   Charge index_charge;
   uint64_t index_chunk_offset = 0;
+  std::vector<uint64_t> index_base;  // per segment: its first entry in index.entries
+  const uint32_t* index_base_of = nullptr;
+  Charge index_base_charge;
+  // giv_decoder_resync: the next SEGM starts the numbering afresh (segments were skipped).
+  bool resync_pending = false;
 
   bool ready = false;
   bool delivered = false;  // the last access unit was handed out: its bytes may be dropped

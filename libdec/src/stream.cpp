@@ -156,6 +156,11 @@ giv_status DecoderState::on_segment_header(const Chunk& c) {
   fmt::SegmentHeader h;
   giv_status st = parse_segment_header(c.payload, c.size, file.minor, &h, &message);
   if (st != GIV_OK) return chunk_error(c, st, message);
+  if (resync_pending) {  // giv_decoder_resync: continue from whichever segment is here
+    next_segment_index = h.segment_index;
+    next_first_frame = h.first_frame;
+    resync_pending = false;
+  }
   if (h.segment_index != next_segment_index)
     return chunk_error(
         c, GIV_ERR_CORRUPT,
@@ -300,6 +305,8 @@ giv_status DecoderState::on_access_unit(const Chunk& c) {
   if (unit_index == 0 && !au.idr)
     return chunk_error(c, GIV_ERR_CORRUPT,
                        where() + "first access unit of tier " + num(au.tier) + " is not an IDR");
+  st = check_index_entry(c, au);
+  if (st != GIV_OK) return st;
   seen_frame = 1;
   if (++unit_index == seg.frame_count) {
     unit_index = 0;

@@ -12,6 +12,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -43,6 +44,129 @@ struct FileCloser {
   void operator()(FILE* f) const { std::fclose(f); }
 };
 
+
+// Checks OpenMesh does not make on its own, before it reads the file: an OBJ's coordinates are
+// finite numbers and its faces name vertices the file has (OpenMesh drops such a face silently);
+// the element counts of a PLY or OFF header fit the file's size (a header claiming 4e9 vertices
+// would otherwise allocate for them). The message names the file and, for OBJ, the line.
+Status prescan(const std::string& path, const std::string& ext, uint64_t file_bytes) {
+  auto bad = [&](const std::string& what) { return Status(StatusCode::kBadMesh, path + ": " + what); };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status(StatusCode::kIoError, path + ": cannot be opened for reading");
+  std::string line;
+  if (ext == "obj") {
+    long long vertices = 0;
+    while (std::getline(in, line))
+      if (line.size() > 1 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) ++vertices;
+    in.clear();
+    in.seekg(0);
+    long long seen = 0, number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      const std::string at = path + ":" + std::to_string(number) + ": ";
+      if (line.size() < 2 || (line[1] != ' ' && line[1] != '\t')) continue;
+      const char* p = line.c_str() + 2;
+      if (line[0] == 'v') {
+        ++seen;
+        for (int k = 0; k < 3; ++k) {
+          char* end = nullptr;
+          const double c = std::strtod(p, &end);
+          if (end == p)
+            return Status(StatusCode::kBadMesh, at + "vertex " + std::to_string(seen) +
+                                                    " has fewer than 3 coordinates");
+          if (!std::isfinite(c))
+            return Status(StatusCode::kBadMesh,
+                          at + "vertex " + std::to_string(seen) + " coordinate '" +
+                              std::string(p, size_t(end - p)).substr(p[0] == ' ' ? 1 : 0) +
+                              "' is not a finite number");
+          p = end;
+        }
+      } else if (line[0] == 'f') {
+        while (*p) {
+          while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+          if (!*p) break;
+          char* end = nullptr;
+          const long long k = std::strtoll(p, &end, 10);
+          if (end == p)
+            return Status(StatusCode::kBadMesh, at + "face has a vertex reference that is not a number");
+          const bool ok = k > 0 ? k <= vertices : (k < 0 && -k <= seen);
+          if (!ok)
+            return Status(StatusCode::kBadMesh,
+                          at + "face names vertex " + std::to_string(k) + ", the file has " +
+                              std::to_string(vertices) + " vertices");
+          p = end;
+          while (*p && *p != ' ' && *p != '\t') ++p;  // the /vt/vn part
+        }
+      }
+    }
+    return Status::ok();
+  }
+  if (ext == "ply") {
+    std::getline(in, line);
+    bool binary = false;
+    struct Element {
+      std::string name;
+      unsigned long long count = 0;
+      uint64_t min_bytes = 0;  // per element
+    };
+    std::vector<Element> elements;
+    auto type_size = [](const std::string& t) -> int {
+      if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+      if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+      if (t == "double" || t == "float64") return 8;
+      return 4;
+    };
+    for (int n = 0; n < 10000 && std::getline(in, line); ++n) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      char a[64] = {0}, b[64] = {0}, c[64] = {0};
+      const int got = std::sscanf(line.c_str(), "%63s %63s %63s", a, b, c);
+      const std::string w = got > 0 ? a : "";
+      if (w == "end_header") break;
+      if (w == "format") binary = std::string(b) != "ascii";
+      if (w == "element" && got >= 3) {
+        char* end = nullptr;
+        const double count = std::strtod(c, &end);
+        if (end == c || !(count >= 0))
+          return bad("PLY header: element " + std::string(b) + " count '" + c + "' is not a count");
+        if (count > 1e12)
+          return bad("PLY header claims " + std::string(c) + " " + b + " elements");
+        elements.push_back({b, static_cast<unsigned long long>(count), 0});
+      }
+      if (w == "property" && !elements.empty()) {
+        // A list costs at least its count byte(s); a scalar its size (ASCII: a digit and a space).
+        const uint64_t sz = std::string(b) == "list" ? uint64_t(type_size(c)) : uint64_t(type_size(b));
+        elements.back().min_bytes += binary ? sz : 2;
+      }
+    }
+    const uint64_t header_end = in.tellg() < 0 ? file_bytes : uint64_t(in.tellg());
+    const uint64_t body = file_bytes > header_end ? file_bytes - header_end : 0;
+    long double need = 0;
+    for (const auto& e : elements) {
+      need += static_cast<long double>(e.count) * e.min_bytes;
+      if (need > body)
+        return bad("PLY header claims " + std::to_string(e.count) + " " + e.name +
+                   " elements, more than the file's " + std::to_string(body) +
+                   " bytes after the header can hold");
+    }
+    return Status::ok();
+  }
+  if (ext == "off") {
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos)
+        continue;
+      double nv = 0, nf = 0;
+      if (std::sscanf(line.c_str(), "%lf %lf", &nv, &nf) == 2 &&
+          (!(nv >= 0) || !(nf >= 0) || nv * 6 + nf * 8 > double(file_bytes)))
+        return bad("OFF header claims " + std::to_string(static_cast<long long>(nv)) +
+                   " vertices and " + std::to_string(static_cast<long long>(nf)) +
+                   " faces, more than the file's " + std::to_string(file_bytes) + " bytes hold");
+      break;
+    }
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Status read_mesh(const std::string& path, TriMesh* out) {
@@ -61,6 +185,7 @@ Status read_mesh(const std::string& path, TriMesh* out) {
     return Status(StatusCode::kBadMesh,
                   path + ": not a mesh file (extension must be .obj, .ply, .off or .stl)");
   }
+  GIV_RETURN_IF_ERROR(prescan(path, ext, uint64_t(st.st_size)));
   OmMesh om;
   // OpenMesh's halfedge structure cannot hold non-manifold faces: its importer re-adds each such
   // face on duplicated vertices and marks them. Status lets us find and re-weld them below, so

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <sstream>
 
@@ -167,9 +168,28 @@ Status validate_mesh(const TriMesh& mesh, const std::string& name, const Validat
                        ")");
     return fail();
   }
-  for (const auto& p : mesh.V) {
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+  // Beyond kMaxCoordinate the frame's extent (a float in the file) and the encoder's float
+  // geometry lose the mesh: refused, naming the first such vertex, instead of coded wrong.
+  constexpr double kMaxCoordinate = 1e15;
+  int far_vertices = 0, first_far = -1;
+  for (size_t i = 0; i < mesh.V.size(); ++i) {
+    const auto& p = mesh.V[i];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
       ++r.nonfinite_vertices;
+    } else if (std::fabs(p[0]) > kMaxCoordinate || std::fabs(p[1]) > kMaxCoordinate ||
+               std::fabs(p[2]) > kMaxCoordinate) {
+      if (first_far < 0) first_far = int(i);
+      ++far_vertices;
+    }
+  }
+  if (far_vertices) {
+    const auto& p = mesh.V[first_far];
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "%d vertices with a coordinate beyond +-1e15 (vertex %d: %g %g %g); rescale "
+                  "the mesh",
+                  far_vertices, first_far, p[0], p[1], p[2]);
+    r.errors.push_back(buf);
   }
   for (const auto& f : mesh.F) {
     for (int v : f) {

@@ -302,6 +302,52 @@ GIV_API GIV_NODISCARD giv_status giv_decoder_reconstruct(giv_decoder* dec, uint3
                                                          const giv_picture* picture,
                                                          giv_mesh* mesh);
 
+/* ---- Inspection and recovery ---------------------------------------------------------------
+ */
+
+/* What the file says about one frame: its segment, its frame record and its boundary layout. */
+typedef struct giv_frame_info {
+  uint32_t frame;
+  uint32_t segment;        /* segment_index of the segment holding it */
+  uint32_t first_frame;    /* of that segment */
+  uint32_t frame_count;    /* of that segment */
+  uint64_t segment_offset; /* file offset of that segment's SEGM chunk */
+  uint32_t layout_id;
+  uint32_t flags;    /* frame record flags */
+  float origin[3];   /* frame record: the dequantization origin ... */
+  float extent;      /* ... and extent */
+  uint32_t genus;    /* of the layout */
+  uint32_t node_count;
+  uint32_t path_count;
+  uint32_t tier_count;
+  uint32_t boundary_segments[GIV_MAX_TIERS]; /* boundary segments of the layout, per tier */
+  uint32_t open_segments[GIV_MAX_TIERS]; /* of those, segments whose path occurs only once in the
+                                            tier: an open boundary run (the source was not closed
+                                            there); 0 in every tier: a watertight mesh */
+  uint8_t reserved[32];
+} giv_frame_info;
+
+/* Fills *out for frame, whose segment must be among the last max_cached_segments parsed (as for
+ * giv_decoder_reconstruct; e.g. call it right after the frame's access unit came out of
+ * giv_decoder_next_access_unit). GIV_ERR_INVALID_ARG: frame not cached. */
+GIV_API GIV_NODISCARD giv_status giv_decoder_get_frame_info(giv_decoder* dec, uint32_t frame,
+                                                            giv_frame_info* out);
+
+/* Recovery after a stream error (a damaged, missing or truncated chunk), as a player resumes:
+ * clears the sticky error and resets the parser so that the next byte pushed is at file offset
+ * byte_offset, where a SEGM chunk must start: a later segment from the index
+ * (giv_decoder_get_segment) or one found by giv_find_segment in the bytes after the damage.
+ * Access units restart at that segment's IDR (flush or reset the H.264 decoder); the frames in
+ * between are lost. Unlike giv_decoder_seek, that segment need not be known nor follow the last
+ * one parsed: segment and frame numbering continue from it. The caller reports the loss.
+ * GIV_ERR_INVALID_ARG before the sequence header or for an offset before the first segment. */
+GIV_API GIV_NODISCARD giv_status giv_decoder_resync(giv_decoder* dec, uint64_t byte_offset);
+
+/* Scans data[0, size) for the first complete SEGM chunk with a valid CRC: GIV_OK and *pos = its
+ * position in data. Otherwise GIV_ERR_NEED_MORE_DATA and *pos = the first position not ruled out
+ * (drop the bytes before it, append the following bytes and scan again). No allocation. */
+GIV_API GIV_NODISCARD giv_status giv_find_segment(const uint8_t* data, size_t size, size_t* pos);
+
 /* Message of the last failure on dec, naming the structure, its file offset and the problem
  * (e.g. "LAYT chunk at byte 1234: layout tier 0: segment 3 length 0"). "" if none. Never NULL;
  * valid until the next call on dec. */
