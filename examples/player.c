@@ -5,6 +5,8 @@
  *
  * Usage: giv_player IN.giv OUTDIR [--tier N] [--from F] [--count K] [--chunk BYTES]
  * Links only giv::dec and giv::dec_avcodec. */
+#define _FILE_OFFSET_BITS 64
+#define _POSIX_C_SOURCE 200809L /* fseeko, ftello */
 #include <errno.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -69,6 +71,38 @@ static int feed(giv_decoder* dec, Source* src) {
   return 0;
 }
 
+/* After damage: resumes at segment `want` from the index (or the segments seen), else at the
+ * next SEGM chunk found by scanning the file on. Returns 0 if decoding can go on. */
+static int resume(giv_decoder* dec, giv_avc_decoder* avc, Source* src, uint32_t want) {
+  giv_segment_info next;
+  uint64_t at = 0;
+  giv_avc_reset(avc);
+  if (giv_decoder_get_segment(dec, want, &next) == GIV_OK) {
+    at = next.offset;
+  } else { /* scan from the bytes not yet given to the decoder */
+    off_t base = ftello(src->file) - (off_t)(src->len - src->pos);
+    size_t have = src->len - src->pos, pos = 0;
+    memmove(src->buf, src->buf + src->pos, have);
+    for (;;) {
+      giv_status s = giv_find_segment(src->buf, have, &pos);
+      if (s == GIV_OK) break;
+      memmove(src->buf, src->buf + pos, have - pos); /* keep what may start a SEGM */
+      base += (off_t)pos;
+      have -= pos;
+      size_t n = fread(src->buf + have, 1, src->chunk - have, src->file);
+      if (n == 0) return -1; /* no segment after the damage */
+      have += n;
+    }
+    at = (uint64_t)base + pos;
+  }
+  if (giv_decoder_resync(dec, at) != GIV_OK || fseeko(src->file, (off_t)at, SEEK_SET) != 0)
+    return -1;
+  fprintf(stderr, "player: resumed at byte %llu\n", (unsigned long long)at);
+  src->len = src->pos = 0;
+  src->eof = 0;
+  return 0;
+}
+
 /* Reconstructs every picture the H.264 decoder has ready; keeps the wanted frames. */
 static int drain(giv_decoder* dec, giv_avc_decoder* avc, Player* p) {
   for (;;) {
@@ -92,7 +126,7 @@ static int drain(giv_decoder* dec, giv_avc_decoder* avc, Player* p) {
     snprintf(path, sizeof path, "%s/frame_%05u.ply", p->outdir, frame);
     if (!write_ply(path, mesh.positions, mesh.vertex_count, mesh.indices, mesh.triangle_count)) {
       fprintf(stderr, "player: cannot write %s\n", path);
-      return -1;
+      return -2;
     }
     printf("frame %u: %u vertices, %u triangles\n", frame, mesh.vertex_count, mesh.triangle_count);
     ++p->written;
@@ -106,23 +140,27 @@ int main(int argc, char** argv) {
     return 2;
   }
   long tier_arg = -1, from = 0, count = -1, chunk = 64 * 1024;
-  for (int i = 3; i + 1 < argc; i += 2) {
-    long v = strtol(argv[i + 1], NULL, 10);
-    if (!strcmp(argv[i], "--tier"))
-      tier_arg = v;
-    else if (!strcmp(argv[i], "--from"))
-      from = v;
-    else if (!strcmp(argv[i], "--count"))
-      count = v;
-    else if (!strcmp(argv[i], "--chunk"))
-      chunk = v;
-    else {
+  for (int i = 3; i < argc; i += 2) {
+    long* target = !strcmp(argv[i], "--tier")    ? &tier_arg
+                   : !strcmp(argv[i], "--from")  ? &from
+                   : !strcmp(argv[i], "--count") ? &count
+                   : !strcmp(argv[i], "--chunk") ? &chunk
+                                                 : NULL;
+    if (!target) {
       fprintf(stderr, "player: unknown option %s\n", argv[i]);
       return 2;
     }
+    char* end = NULL;
+    errno = 0;
+    const long v = i + 1 < argc ? strtol(argv[i + 1], &end, 10) : 0;
+    if (i + 1 >= argc || end == argv[i + 1] || *end || errno || v < 0) {
+      fprintf(stderr, "player: %s needs a number >= 0\n", argv[i]);
+      return 2;
+    }
+    *target = v;
   }
-  if (from < 0 || chunk < 16) {
-    fprintf(stderr, "player: bad --from or --chunk\n");
+  if (chunk < 64) {
+    fprintf(stderr, "player: bad --chunk\n");
     return 2;
   }
   Source src = {fopen(argv[1], "rb"), NULL, (size_t)chunk, 0, 0, 0};
@@ -155,13 +193,18 @@ int main(int argc, char** argv) {
     goto done;
   }
 
-  /* 2. Tier: by grid size or index; default the first. */
+  /* 2. Tier: by grid size or index; default the first. A tier the file lacks is an error. */
   uint32_t tier = 0;
-  for (uint32_t t = 0; t < info.tier_count; ++t)
-    if ((long)info.tiers[t].grid_size == tier_arg || (long)t == tier_arg) {
-      tier = t;
-      if ((long)info.tiers[t].grid_size == tier_arg) break;
-    }
+  int found = tier_arg < 0;
+  for (uint32_t t = 0; t < info.tier_count && !found; ++t)
+    if ((long)info.tiers[t].grid_size == tier_arg) tier = t, found = 1;
+  if (!found && tier_arg < (long)info.tier_count) tier = (uint32_t)tier_arg, found = 1;
+  if (!found) {
+    fprintf(stderr, "player: %s has no tier %ld (%u tiers)\n", argv[1], tier_arg,
+            (unsigned)info.tier_count);
+    rc = 2;
+    goto done;
+  }
   if (giv_decoder_select_tier(dec, tier) != GIV_OK) {
     fprintf(stderr, "player: cannot select tier %u: %s\n", tier, giv_decoder_last_error(dec));
     goto done;
@@ -180,22 +223,32 @@ int main(int argc, char** argv) {
   p.indices = malloc(sizeof(uint32_t) * 3 * (size_t)p.max_t);
   if (!p.positions || !p.indices) goto done;
 
-  /* 4. Seek: the index sits at the end of the file (as an HTTP range request would fetch it). */
-  if (p.from > 0) {
+  /* 4. The index sits at the end of the file (as an HTTP range request would fetch it): it gives
+   * the seek target and, after damage, the next segment to resume at. Its offset is checked
+   * against the file before anything is allocated for it. */
+  {
     uint8_t tail[20];
     uint64_t index_offset = GIV_NO_INDEX;
-    if (fseek(src.file, -20, SEEK_END) == 0 && fread(tail, 1, 20, src.file) == 20 &&
-        giv_read_tail(tail, 20, &index_offset) == GIV_OK && index_offset != GIV_NO_INDEX) {
-      long end = 0;
-      fseek(src.file, 0, SEEK_END);
-      end = ftell(src.file);
-      size_t n = (size_t)(end - (long)index_offset);
-      uint8_t* index = malloc(n);
-      if (index && fseek(src.file, (long)index_offset, SEEK_SET) == 0 &&
-          fread(index, 1, n, src.file) == n && giv_decoder_load_index(dec, index, n) != GIV_OK)
-        fprintf(stderr, "player: index unusable (%s): seeking by scanning\n",
-                giv_decoder_last_error(dec));
-      free(index);
+    off_t end = -1;
+    if (fseeko(src.file, 0, SEEK_END) == 0) end = ftello(src.file);
+    if (end >= 20 && fseeko(src.file, end - 20, SEEK_SET) == 0 &&
+        fread(tail, 1, 20, src.file) == 20 && giv_read_tail(tail, 20, &index_offset) == GIV_OK &&
+        index_offset != GIV_NO_INDEX) {
+      if (index_offset >= (uint64_t)end - 20 ||
+          (uint64_t)end - index_offset > (uint64_t)settings.max_chunk_size + 32) {
+        fprintf(stderr,
+                "player: TAIL's index offset %llu does not fit the %lld-byte file: "
+                "no index\n",
+                (unsigned long long)index_offset, (long long)end);
+      } else {
+        size_t n = (size_t)((uint64_t)end - index_offset);
+        uint8_t* index = malloc(n);
+        if (index && fseeko(src.file, (off_t)index_offset, SEEK_SET) == 0 &&
+            fread(index, 1, n, src.file) == n && giv_decoder_load_index(dec, index, n) != GIV_OK)
+          fprintf(stderr, "player: index unusable (%s): seeking by scanning\n",
+                  giv_decoder_last_error(dec));
+        free(index);
+      }
     }
     uint64_t offset = 0;
     if (giv_decoder_seek(dec, p.from, &offset) != GIV_OK) {
@@ -203,38 +256,54 @@ int main(int argc, char** argv) {
       goto done;
     }
     giv_avc_reset(avc);
-    fseek(src.file, (long)offset, SEEK_SET);
+    if (fseeko(src.file, (off_t)offset, SEEK_SET) != 0) goto done;
     src.len = src.pos = 0;
     src.eof = 0;
-  } /* from 0: just keep reading where the headers ended */
+  }
 
-  /* 5. Decode loop: access units to the H.264 decoder, pictures to meshes. */
+  /* 5. Decode loop: access units to the H.264 decoder, pictures to meshes. Damage (a bad chunk,
+   * a picture that does not fit) loses frames up to the next segment: the player reports it and
+   * resumes there, as it would on a live stream. */
+  uint32_t segment = 0, resumed = 0; /* of the last access unit; the last resumed at */
+  int damaged = 0;
   for (;;) {
     giv_access_unit au;
     st = giv_decoder_next_access_unit(dec, &au);
     if (st == GIV_ERR_NEED_MORE_DATA) {
-      if (feed(dec, &src) != 0) break;
-      continue;
+      if (feed(dec, &src) != 0)
+        st = GIV_ERR_CORRUPT; /* the error is the decoder's: resume */
+      else
+        continue;
     }
     if (st == GIV_END_OF_STREAM) break;
-    if (st != GIV_OK) break;
-    if (au.frame >= p.from + p.count && au.is_idr) break; /* the range is complete */
-    if (giv_avc_send(avc, au.data, au.size, au.frame) != GIV_OK) {
-      fprintf(stderr, "player: H.264 decoder rejected frame %u\n", au.frame);
-      goto done;
+    int bad = st != GIV_OK;
+    if (!bad) {
+      segment = au.segment;
+      if (au.frame >= p.from + p.count && au.is_idr) break; /* the range is complete */
+      if (giv_avc_send(avc, au.data, au.size, au.frame) != GIV_OK)
+        bad = 1;
+      else if ((bad = drain(dec, avc, &p)) == -2)
+        goto done; /* cannot write: not damage */
     }
-    if (drain(dec, avc, &p) != 0) goto done;
+    if (bad) {
+      fprintf(stderr, "player: damage after segment %u: %s\n", segment,
+              st != GIV_OK ? giv_decoder_last_error(dec) : "H.264 decoding failed");
+      /* The pictures already in the H.264 decoder came from good access units. */
+      if (giv_avc_flush(avc) == GIV_OK && drain(dec, avc, &p) == -2) goto done;
+      resumed = (segment + 1 > resumed + 1 || !damaged) ? segment + 1 : resumed + 1;
+      ++damaged;
+      if (resume(dec, avc, &src, resumed) != 0) break;
+      st = GIV_OK;
+      continue;
+    }
     if (p.written == p.count) break;
   }
-  if (st != GIV_OK && st != GIV_END_OF_STREAM && st != GIV_ERR_NEED_MORE_DATA) {
-    fprintf(stderr, "player: %s: %s\n", giv_status_name(st), giv_decoder_last_error(dec));
-    goto done;
-  }
   if (p.written < p.count) {
-    if (giv_avc_flush(avc) != GIV_OK || drain(dec, avc, &p) != 0) goto done;
+    if (giv_avc_flush(avc) != GIV_OK || drain(dec, avc, &p) == -2) goto done;
   }
   if (p.written != p.count) {
-    fprintf(stderr, "player: decoded %u of %u frames\n", p.written, p.count);
+    fprintf(stderr, "player: decoded %u of %u frames%s\n", p.written, p.count,
+            damaged ? " (frames lost to damage)" : "");
     goto done;
   }
   printf("player: %u frames of tier %u (%ux%u) from frame %u\n", p.written, tier,

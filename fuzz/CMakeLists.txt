@@ -79,3 +79,19 @@ giv_fuzz_target(fuzz_roundtrip NO_DEC REQUIRES libenc/include/giv/encoder.hpp
 if(TARGET fuzz_roundtrip)
   target_include_directories(fuzz_roundtrip PRIVATE ${PROJECT_SOURCE_DIR}/libenc/src)
 endif()
+
+# The tools' parsing paths (issue 23): the encoder's mesh readers, and giv info/verify's reading
+# of a .giv file through libdec and the adapter.
+giv_fuzz_target(fuzz_mesh_io NO_DEC REQUIRES libenc/include/giv/encoder.hpp
+                TARGETS giv_enc LIBS giv_enc)
+if(TARGET fuzz_mesh_io)
+  target_include_directories(fuzz_mesh_io PRIVATE ${PROJECT_SOURCE_DIR}/libenc/src)
+endif()
+giv_fuzz_target(fuzz_tools NO_DEC REQUIRES tools/giv_file.cpp tools/decode_util.cpp
+                TARGETS giv_enc giv_dec_avcodec giv_metrics LIBS giv_enc giv_dec_avcodec giv_metrics)
+if(TARGET fuzz_tools)
+  target_sources(fuzz_tools PRIVATE ${PROJECT_SOURCE_DIR}/tools/giv_file.cpp
+                 ${PROJECT_SOURCE_DIR}/tools/decode_util.cpp ${PROJECT_SOURCE_DIR}/tools/cli.cpp)
+  target_include_directories(fuzz_tools PRIVATE ${PROJECT_SOURCE_DIR}/tools
+                             ${PROJECT_SOURCE_DIR}/libenc/src)
+endif()

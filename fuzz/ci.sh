@@ -20,7 +20,9 @@ pkg-config --exists libavcodec x264 eigen3 2>/dev/null || encoder=OFF
 cmake -S . -B "$build" -DGIV_BUILD_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGIV_BUILD_ENCODER=$encoder -DGIV_BUILD_BENCH=OFF >/dev/null
 targets=(fuzz_zstd fuzz_metadata fuzz_reconstruct fuzz_container fuzz_decode)
-[ $encoder = ON ] && targets+=(fuzz_roundtrip)
+# The tools' parsing paths (mesh readers; giv info/verify through libdec and the adapter) run a
+# few seconds each: GIV_FUZZ_TOOLS_SECONDS (default 5).
+[ $encoder = ON ] && targets+=(fuzz_mesh_io fuzz_tools fuzz_roundtrip)
 cmake --build "$build" -j"${GIV_JOBS:-2}" --target "${targets[@]}" >/dev/null
 failed=()
 for t in "${targets[@]}"; do
@@ -28,6 +30,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$build/logs"
   extra=()
   run_seconds=$seconds
+  case "$t" in fuzz_mesh_io | fuzz_tools) run_seconds=${GIV_FUZZ_TOOLS_SECONDS:-5} ;; esac
   if [ "$t" = fuzz_roundtrip ]; then
     # Inputs take seconds each under ASan and libFuzzer's clock includes the replay of the corpus,
     # so this target runs a count of new inputs after its corpus (bounded by 10 minutes).

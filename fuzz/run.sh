@@ -11,7 +11,7 @@ target=$1 seconds=$2
 shift 2
 build=${GIV_FUZZ_BUILD_DIR:-build-fuzz}
 encoder=OFF
-[ "$target" = fuzz_roundtrip ] && encoder=ON
+case "$target" in fuzz_roundtrip | fuzz_mesh_io | fuzz_tools) encoder=ON ;; esac
 if [ -z "${GIV_FUZZ_NO_BUILD:-}" ]; then
   if [ ! -f "$build/CMakeCache.txt" ] || { [ $encoder = ON ] && ! grep -q 'GIV_BUILD_ENCODER:BOOL=ON' "$build/CMakeCache.txt"; }; then
     cmake -S . -B "$build" -DGIV_BUILD_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \

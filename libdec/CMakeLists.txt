@@ -58,5 +58,12 @@ if(GIV_BUILD_AVCODEC_ADAPTER AND PKG_CONFIG_FOUND)
       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(giv_dec_avcodec PUBLIC giv_dec_static PkgConfig::AVCODEC)
     add_library(giv::dec_avcodec ALIAS giv_dec_avcodec)
+    # Installed too, so that a player such as examples/player.c builds against the package:
+    # find_package(giv COMPONENTS avcodec) -> giv::dec_avcodec.
+    set_target_properties(giv_dec_avcodec PROPERTIES EXPORT_NAME dec_avcodec)
+    install(TARGETS giv_dec_avcodec EXPORT givAvcodecTargets
+      ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(FILES adapter/giv_dec_avcodec.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    install(EXPORT givAvcodecTargets NAMESPACE giv:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/giv)
   endif()
 endif()

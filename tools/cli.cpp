@@ -28,7 +28,8 @@ const char* const kExitHelp =
     "  1  check failed: verify or compare found the file or the meshes wrong\n"
     "  2  usage: unknown command or option, missing or bad option value\n"
     "  3  file: missing, unreadable or unwritable file or directory\n"
-    "  4  mesh: an input mesh the encoder cannot take (unsupported format, broken or open mesh)\n"
+    "  4  mesh: an input mesh the encoder cannot take (unsupported format, broken, several\n"
+    "     pieces without --largest-component, absurd coordinates)\n"
     "  5  stream: a .giv file that is corrupt, truncated or of an unsupported version\n"
     "  6  codec: the H.264 encoder or decoder failed\n"
     "  7  internal error (a bug: please report it)\n";

@@ -80,10 +80,9 @@ int cmd_compare(int argc, char** argv) {
   const bool per_frame = args.flag("--per-frame"), json = args.flag("--json");
   const std::vector<std::string> a = expand_inputs({args.positional()[0]});
   const std::vector<std::string> b = expand_inputs({args.positional()[1]});
-  if (a.size() != b.size())
-    fail(kExitCheckFailed, "'" + args.positional()[0] + "' has " + std::to_string(a.size()) +
-                               " frames, '" + args.positional()[1] + "' has " +
-                               std::to_string(b.size()));
+  if (a.size() != b.size())  // nothing to compare pair by pair: a usage error, not a failed check
+    fail(kExitUsage, "'" + args.positional()[0] + "' has " + std::to_string(a.size()) +
+                         " frames, '" + args.positional()[1] + "' has " + std::to_string(b.size()));
   std::vector<FrameResult> frames;
   long va = 0, vb = 0;
   Progress progress("compare", long(a.size()));
@@ -141,16 +140,15 @@ int cmd_compare(int argc, char** argv) {
                 frames.size(), va, vb, diag_sum / n, samples);
     std::printf("  RMS distance        %.4f%% of the diagonal\n", 100 * rms);
     std::printf(
-        "  Hausdorff distance  %.4f%% of the diagonal (mean over frames), %.4f%% (max, "
-        "frame %zu)\n",
-        100 * h_mean, 100 * h_max, worst);
+        "  Hausdorff distance  %.4f%% of the diagonal (mean over frames), %.4f%% (max: %s)\n",
+        100 * h_mean, 100 * h_max, b[worst].c_str());
   }
   if (max_rms >= 0 && rms > max_rms)
     fail(kExitCheckFailed, "relative RMS distance " + std::to_string(rms) + " exceeds --max-rms " +
                                args.str("--max-rms"));
   if (max_h >= 0 && h_max > max_h)
-    fail(kExitCheckFailed, "relative Hausdorff distance " + std::to_string(h_max) + " (frame " +
-                               std::to_string(worst) + ") exceeds --max-hausdorff " +
+    fail(kExitCheckFailed, "relative Hausdorff distance " + std::to_string(h_max) + " (" +
+                               b[worst] + ") exceeds --max-hausdorff " +
                                args.str("--max-hausdorff"));
   return kExitOk;
 }

@@ -177,6 +177,7 @@ int cmd_encode(int argc, char** argv) {
 
   const std::vector<std::string> inputs = expand_inputs(args.positional());
   o.frame_count_hint = uint32_t(inputs.size());
+  OutputFile::refuse_input(out, inputs);
 
   // Read the first frame before creating the output, so a bad input leaves no file behind.
   enc::TriMesh mesh;

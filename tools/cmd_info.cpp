@@ -14,7 +14,8 @@ const char kHelp[] =
     "\n"
     "Prints the sequence (frames, frame rate), the tiers (grid size, bit depth, bytes), the\n"
     "segments (frame ranges, layout, file offset), the boundary layouts (genus, nodes, paths,\n"
-    "segments per tier, open runs), the keyframes (IDR access units) and the index. The file is read\n"
+    "segments per tier, open runs), the keyframes (IDR access units) and the index. The file is "
+    "read\n"
     "through libdec, which checks every chunk CRC and the structure with its limits; a problem\n"
     "gives exit status 5. IN.giv may be - (standard input, read in pieces).\n"
     "\n"
@@ -31,7 +32,8 @@ void print_json(const std::string& path, const GivFile& g) {
   std::printf("{\"file\": %s, \"bytes\": %llu, ", json_string(path).c_str(),
               static_cast<unsigned long long>(g.bytes));
   if (!g.have_sequence) {  // not a GIV file, or no readable sequence header: the error alone
-    std::printf("\"error\": %s, \"problems\": [", json_string(g.problems.empty() ? "" : g.problems[0]).c_str());
+    std::printf("\"error\": %s, \"problems\": [",
+                json_string(g.problems.empty() ? "" : g.problems[0]).c_str());
     for (size_t k = 0; k < g.problems.size(); ++k)
       std::printf("%s%s", k ? ", " : "", json_string(g.problems[k]).c_str());
     std::printf("]}\n");
@@ -81,9 +83,8 @@ void print_json(const std::string& path, const GivFile& g) {
 void print_text(const std::string& path, const GivFile& g) {
   const giv_sequence_info& in = g.info;
   if (!g.have_sequence) return;
-  std::printf("%s: GIV %u.%u, %s (%llu bytes)\n", path.c_str(), in.version_major,
-              in.version_minor, human_bytes(g.bytes).c_str(),
-              static_cast<unsigned long long>(g.bytes));
+  std::printf("%s: GIV %u.%u, %s (%llu bytes)\n", path.c_str(), in.version_major, in.version_minor,
+              human_bytes(g.bytes).c_str(), static_cast<unsigned long long>(g.bytes));
   const uint32_t frames = g.frame_count();
   std::printf("sequence: %u frames at %u/%u fps%s, %u tier(s)\n", frames, in.fps_num, in.fps_den,
               in.frame_count == GIV_UNKNOWN_COUNT ? " (count not in header: live)" : "",

@@ -61,7 +61,8 @@ int cmd_verify(int argc, char** argv) {
   GivInput in(path);
   std::vector<uint8_t> head;
   const giv_sequence_info info = probe_input(&in, &head);
-  if (!in.regular()) fail(kExitIo, "'" + path + "' is not a regular file: verify reads its index first");
+  if (!in.regular())
+    fail(kExitIo, "'" + path + "' is not a regular file: verify reads its index first");
   std::vector<uint8_t> indx;
   uint64_t index_offset = 0;
   const bool has_index = in.read_index(&indx, &index_offset);
@@ -86,10 +87,9 @@ int cmd_verify(int argc, char** argv) {
     enc::TriMesh mesh;
     d->on_mesh = [&, t, d, mesh](uint32_t frame, const giv_avc_mesh& m) mutable {
       TierCheck& c = checks[t];
-      const std::string where = "tier " + std::to_string(t) + " (" +
-                                std::to_string(info.tiers[t].grid_size) + "x" +
-                                std::to_string(info.tiers[t].grid_size) + ") frame " +
-                                std::to_string(frame) + ": ";
+      const std::string where =
+          "tier " + std::to_string(t) + " (" + std::to_string(info.tiers[t].grid_size) + "x" +
+          std::to_string(info.tiers[t].grid_size) + ") frame " + std::to_string(frame) + ": ";
       if (frame >= c.seen.size()) c.seen.resize(size_t(frame) + 1, false);
       if (c.seen[frame]) {
         if (mesh_failure.empty()) mesh_failure = where + "decoded twice";

@@ -26,7 +26,8 @@ int exit_for_dec(giv_status st) {
   }
 }
 
-// ---- GivInput ------------------------------------------------------------------------------------
+// ---- GivInput
+// ------------------------------------------------------------------------------------
 
 GivInput::GivInput(const std::string& path) : path_(path) {
   if (path == "-") {
@@ -96,12 +97,13 @@ giv_sequence_info probe_input(GivInput* in, std::vector<uint8_t>* head) {
   if (st == GIV_ERR_NEED_MORE_DATA)
     fail(kExitBadStream, "'" + in->path() + "' is truncated: it ends inside its headers");
   if (st != GIV_OK)
-    fail(exit_for_dec(st), "'" + in->path() + "' is not a readable GIV file (" +
-                               giv_status_name(st) + ")");
+    fail(exit_for_dec(st),
+         "'" + in->path() + "' is not a readable GIV file (" + giv_status_name(st) + ")");
   return info;
 }
 
-// ---- TierDecoder ---------------------------------------------------------------------------------
+// ---- TierDecoder
+// ---------------------------------------------------------------------------------
 
 TierDecoder::TierDecoder(std::string name, uint32_t tier, bool pictures, bool recover)
     : name_(std::move(name)), tier_(tier), pictures_(pictures), recover_(recover) {
@@ -177,7 +179,10 @@ void TierDecoder::stream_error(giv_status st, const std::string& what) {
     error_ = msg;
     return;
   }
-  losses_.push_back({msg, uint32_t(last_frame_ + 1), -1});
+  // Damage again before any access unit came through (e.g. the segment found is the damaged one
+  // itself): the same loss, the scan goes on further.
+  if (losses_.empty() || losses_.back().resumed_frame >= 0)
+    losses_.push_back({msg, uint32_t(last_frame_ + 1), -1});
   scanning_ = true;
   scan_from_ = segment_offset_ + 1;  // the next segment after the one that failed
 }
@@ -197,8 +202,8 @@ void TierDecoder::drain_pictures(bool flushing) {
     s = giv_decoder_reconstruct(dec_, frame, &pic, &m);
     if (s != GIV_OK) {
       if (flushing) continue;
-      return stream_error(s, std::string("frame ") + std::to_string(frame) + ": " +
-                                 giv_decoder_last_error(dec_));
+      return stream_error(
+          s, std::string("frame ") + std::to_string(frame) + ": " + giv_decoder_last_error(dec_));
     }
     giv_avc_mesh out = {frame, positions_.data(), m.vertex_count, indices_.data(),
                         m.triangle_count};
@@ -223,7 +228,8 @@ void TierDecoder::drain_units() {
     giv_frame_info fi;
     if (giv_decoder_get_frame_info(dec_, au.frame, &fi) == GIV_OK)
       segment_offset_ = fi.segment_offset;
-    if (!losses_.empty() && losses_.back().resumed_frame < 0) losses_.back().resumed_frame = au.frame;
+    if (!losses_.empty() && losses_.back().resumed_frame < 0)
+      losses_.back().resumed_frame = au.frame;
     last_frame_ = std::max<int64_t>(last_frame_, au.frame);
     if (on_unit) on_unit(au, dec_);
     if (!pictures_) continue;
@@ -264,8 +270,8 @@ void TierDecoder::scan(const uint8_t* window, size_t size, uint64_t window_offse
     scanning_ = false;
     segment_offset_ = at;
     scan_from_ = at + 1;
-    const giv_status ps = giv_decoder_push(dec_, window + (at - window_offset), size_t(end - at),
-                                           nullptr);
+    const giv_status ps =
+        giv_decoder_push(dec_, window + (at - window_offset), size_t(end - at), nullptr);
     if (ps != GIV_OK) {
       stream_error(ps, giv_decoder_last_error(dec_));
       continue;

@@ -74,7 +74,7 @@ class TierDecoder {
   // window = the bytes [window_offset, window_offset + size) just read (the newest piece last);
   // piece_offset = where the newest piece begins inside it.
   void feed(const uint8_t* window, size_t size, uint64_t window_offset, uint64_t piece_offset);
-  void end();   // end of input: drains everything
+  void end();                     // end of input: drains everything
   void stop() { ended_ = true; }  // nothing more wanted: later bytes are ignored
   bool done() const { return failed_ || ended_; }
   const std::vector<Loss>& losses() const { return losses_; }

@@ -42,8 +42,8 @@ GivFile scan_giv(const std::string& path) {
       if (!g.segments.empty() && g.segments.back().index == au.segment) return;
       giv_frame_info fi;
       if (giv_decoder_get_frame_info(dec, au.frame, &fi) != GIV_OK) return;
-      g.segments.push_back({fi.segment, fi.first_frame, fi.frame_count, fi.layout_id,
-                            fi.segment_offset});
+      g.segments.push_back(
+          {fi.segment, fi.first_frame, fi.frame_count, fi.layout_id, fi.segment_offset});
       if (g.layouts.count(fi.layout_id)) return;
       GivLayoutSummary& l = g.layouts[fi.layout_id];
       l.id = fi.layout_id;

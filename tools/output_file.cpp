@@ -48,12 +48,16 @@ void disarm() {
 
 }  // namespace
 
-OutputFile::OutputFile(const std::string& path, const std::vector<std::string>& inputs)
-    : path_(path) {
+void OutputFile::refuse_input(const std::string& path, const std::vector<std::string>& inputs) {
   std::error_code ec;
   for (const std::string& in : inputs)
     if (fs::equivalent(path, in, ec))
       fail(kExitUsage, "the output '" + path + "' is also an input ('" + in + "')");
+}
+
+OutputFile::OutputFile(const std::string& path, const std::vector<std::string>& inputs)
+    : path_(path) {
+  refuse_input(path, inputs);
   struct stat st;
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (exists && S_ISDIR(st.st_mode)) fail(kExitIo, "cannot write '" + path + "': a directory");

@@ -21,6 +21,9 @@ class OutputFile {
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
 
+  // kExitUsage when path names one of inputs (the same file, however spelled).
+  static void refuse_input(const std::string& path, const std::vector<std::string>& inputs);
+
   FILE* file() const { return file_; }
   bool streaming() const { return streaming_; }  // a pipe or device: no rename, no removal
   // Flushes, closes and renames the temporary file over the path. kExitIo on failure.

@@ -8,6 +8,7 @@ extern "C" {
 #include <libavutil/pixfmt.h>
 }
 
+#include <algorithm>
 #include <climits>
 #include <cstdio>
 #include <cstring>
@@ -90,6 +91,121 @@ giv_status to_picture(const AVFrame* f, giv_picture* p) {
   return GIV_OK;
 }
 
+// Reads the picture size a sequence parameter set announces (H.264 7.3.2.1.1), so that a hostile
+// one is refused before libavcodec allocates its tables for it. Bits are read from the NAL
+// payload with emulation prevention bytes skipped; false when the SPS cannot be read that far.
+class RbspBits {
+ public:
+  RbspBits(const uint8_t* p, size_t n) : p_(p), n_(n) {}
+  bool ok() const { return ok_; }
+  uint32_t u(int bits) {
+    uint32_t v = 0;
+    for (int i = 0; i < bits; ++i) v = v << 1 | bit();
+    return v;
+  }
+  uint32_t ue() {
+    int zeros = 0;
+    while (ok_ && bit() == 0)
+      if (++zeros > 31) ok_ = false;
+    if (!ok_) return 0;
+    return (uint32_t(1) << zeros) - 1 + u(zeros);
+  }
+
+ private:
+  uint32_t bit() {
+    if (bitpos_ == 0) {
+      if (i_ >= n_) {
+        ok_ = false;
+        return 0;
+      }
+      if (zeros_ >= 2 && p_[i_] == 3) {  // emulation prevention byte
+        zeros_ = 0;
+        if (++i_ >= n_) {
+          ok_ = false;
+          return 0;
+        }
+      }
+      cur_ = p_[i_++];
+      zeros_ = cur_ == 0 ? zeros_ + 1 : 0;
+      bitpos_ = 8;
+    }
+    --bitpos_;
+    return (cur_ >> bitpos_) & 1;
+  }
+  const uint8_t* p_;
+  size_t n_, i_ = 0;
+  int bitpos_ = 0, zeros_ = 0;
+  uint8_t cur_ = 0;
+  bool ok_ = true;
+};
+
+bool sps_size(const uint8_t* nal, size_t n, uint32_t* width, uint32_t* height) {
+  RbspBits r(nal, n);
+  const uint32_t profile = r.u(8);
+  r.u(16);  // constraint flags, level
+  r.ue();   // seq_parameter_set_id
+  static const uint32_t kHigh[] = {100, 110, 122, 244, 44, 83, 86, 118, 128, 138, 139, 134, 135};
+  bool high = false;
+  for (uint32_t h : kHigh) high |= profile == h;
+  if (high) {
+    const uint32_t chroma_format_idc = r.ue();
+    if (chroma_format_idc == 3) r.u(1);  // separate_colour_plane_flag
+    r.ue();
+    r.ue();        // bit depths
+    r.u(1);        // qpprime_y_zero_transform_bypass_flag
+    if (r.u(1)) {  // seq_scaling_matrix_present_flag
+      const int lists = chroma_format_idc == 3 ? 12 : 8;
+      for (int i = 0; i < lists && r.ok(); ++i) {
+        if (!r.u(1)) continue;
+        const int size = i < 6 ? 16 : 64;
+        int last = 8, next = 8;
+        for (int j = 0; j < size && r.ok(); ++j) {
+          if (next != 0) {
+            const uint32_t code = r.ue();  // se(v): only its extent matters here
+            const int32_t delta = code & 1 ? int32_t((code + 1) / 2) : -int32_t(code / 2);
+            next = (last + delta + 256) % 256;
+          }
+          last = next == 0 ? last : next;
+        }
+      }
+    }
+  }
+  r.ue();  // log2_max_frame_num_minus4
+  const uint32_t poc = r.ue();
+  if (poc == 0) {
+    r.ue();
+  } else if (poc == 1) {
+    r.u(1);
+    r.ue();
+    r.ue();
+    const uint32_t cycle = r.ue();
+    if (cycle > 255) return false;
+    for (uint32_t i = 0; i < cycle && r.ok(); ++i) r.ue();
+  }
+  r.ue();  // max_num_ref_frames
+  r.u(1);  // gaps_in_frame_num_value_allowed_flag
+  const uint64_t w = uint64_t(r.ue()) + 1, h = uint64_t(r.ue()) + 1;
+  const uint32_t frame_mbs_only = r.u(1);
+  if (!r.ok()) return false;
+  *width = uint32_t(std::min<uint64_t>(w * 16, UINT32_MAX));
+  *height = uint32_t(std::min<uint64_t>(h * 16 * (frame_mbs_only ? 1 : 2), UINT32_MAX));
+  return true;
+}
+
+// GIV_ERR_CORRUPT if an SPS in the Annex B access unit announces more than width x height
+// (rounded up to whole macroblocks).
+giv_status check_sps(const uint8_t* data, size_t size, uint32_t width, uint32_t height) {
+  for (size_t i = 0; i + 3 < size; ++i) {
+    if (data[i] != 0 || data[i + 1] != 0 || data[i + 2] != 1) continue;
+    const size_t start = i + 3;
+    if ((data[start] & 0x1F) != 7) continue;
+    uint32_t w = 0, h = 0;
+    if (!sps_size(data + start + 1, size - start - 1, &w, &h)) return GIV_ERR_CORRUPT;
+    if (w > (width + 15) / 16 * 16 || h > (height + 15) / 16 * 16) return GIV_ERR_CORRUPT;
+  }
+  return GIV_OK;
+}
+
 }  // namespace
 
 extern "C" {
@@ -129,6 +245,10 @@ giv_status giv_avc_set_picture_size(giv_avc_decoder* d, uint32_t width, uint32_t
 giv_status giv_avc_send(giv_avc_decoder* d, const uint8_t* data, size_t size, uint32_t frame) {
   if (!d || !data || size == 0 || size > (1u << 30)) return GIV_ERR_INVALID_ARG;
   if (d->draining) return GIV_ERR_INVALID_ARG;  // receive until GIV_END_OF_STREAM first
+  if (d->width) {
+    const giv_status s = check_sps(data, size, d->width, d->height);
+    if (s != GIV_OK) return s;
+  }
   if (av_new_packet(d->pkt, static_cast<int>(size)) < 0) return GIV_ERR_OUT_OF_MEMORY;
   std::memcpy(d->pkt->data, data, size);
   d->pkt->pts = frame;

@@ -33,8 +33,8 @@ giv_status DecoderState::check_index_entry(const Chunk& c, const AccessUnitHeade
     }
     index_base_of = index.entries.data();
   }
-  const uint64_t k = index_base[seg.segment_index] + uint64_t(au.tier) * seg.frame_count +
-                     unit_index;
+  const uint64_t k =
+      index_base[seg.segment_index] + uint64_t(au.tier) * seg.frame_count + unit_index;
   if (k >= index.entries.size()) return GIV_OK;  // parse_index checked the size: not reached
   const uint32_t entry = index.entries[k];
   const uint64_t relative = c.offset - seg_offset;
@@ -44,8 +44,8 @@ giv_status DecoderState::check_index_entry(const Chunk& c, const AccessUnitHeade
                            " access unit " + num(unit_index) + " does not match the index (" +
                            "entry offset " + num(entry & ~fmt::kIndexIdrBit) +
                            ((entry & fmt::kIndexIdrBit) ? ", IDR" : ", not IDR") +
-                           "; the chunk is at +" + num(relative) + (au.idr ? ", IDR" : ", not IDR") +
-                           ")");
+                           "; the chunk is at +" + num(relative) +
+                           (au.idr ? ", IDR" : ", not IDR") + ")");
   return GIV_OK;
 }
 
@@ -135,8 +135,8 @@ giv_status giv_find_segment(const uint8_t* data, size_t size, size_t* pos) {
     }
     Chunk c;
     std::string message;
-    if (parse_chunk(data + i, fmt::kChunkOverhead + n, i, kMaxSegmentPayload, true, &c,
-                    &message) == GIV_OK) {
+    if (parse_chunk(data + i, fmt::kChunkOverhead + n, i, kMaxSegmentPayload, true, &c, &message) ==
+        GIV_OK) {
       *pos = i;
       return GIV_OK;
     }

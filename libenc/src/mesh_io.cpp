@@ -44,13 +44,14 @@ struct FileCloser {
   void operator()(FILE* f) const { std::fclose(f); }
 };
 
-
 // Checks OpenMesh does not make on its own, before it reads the file: an OBJ's coordinates are
 // finite numbers and its faces name vertices the file has (OpenMesh drops such a face silently);
 // the element counts of a PLY or OFF header fit the file's size (a header claiming 4e9 vertices
 // would otherwise allocate for them). The message names the file and, for OBJ, the line.
 Status prescan(const std::string& path, const std::string& ext, uint64_t file_bytes) {
-  auto bad = [&](const std::string& what) { return Status(StatusCode::kBadMesh, path + ": " + what); };
+  auto bad = [&](const std::string& what) {
+    return Status(StatusCode::kBadMesh, path + ": " + what);
+  };
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status(StatusCode::kIoError, path + ": cannot be opened for reading");
   std::string line;
@@ -72,8 +73,8 @@ Status prescan(const std::string& path, const std::string& ext, uint64_t file_by
           char* end = nullptr;
           const double c = std::strtod(p, &end);
           if (end == p)
-            return Status(StatusCode::kBadMesh, at + "vertex " + std::to_string(seen) +
-                                                    " has fewer than 3 coordinates");
+            return Status(StatusCode::kBadMesh,
+                          at + "vertex " + std::to_string(seen) + " has fewer than 3 coordinates");
           if (!std::isfinite(c))
             return Status(StatusCode::kBadMesh,
                           at + "vertex " + std::to_string(seen) + " coordinate '" +
@@ -88,12 +89,13 @@ Status prescan(const std::string& path, const std::string& ext, uint64_t file_by
           char* end = nullptr;
           const long long k = std::strtoll(p, &end, 10);
           if (end == p)
-            return Status(StatusCode::kBadMesh, at + "face has a vertex reference that is not a number");
+            return Status(StatusCode::kBadMesh,
+                          at + "face has a vertex reference that is not a number");
           const bool ok = k > 0 ? k <= vertices : (k < 0 && -k <= seen);
           if (!ok)
-            return Status(StatusCode::kBadMesh,
-                          at + "face names vertex " + std::to_string(k) + ", the file has " +
-                              std::to_string(vertices) + " vertices");
+            return Status(StatusCode::kBadMesh, at + "face names vertex " + std::to_string(k) +
+                                                    ", the file has " + std::to_string(vertices) +
+                                                    " vertices");
           p = end;
           while (*p && *p != ' ' && *p != '\t') ++p;  // the /vt/vn part
         }
@@ -128,13 +130,13 @@ Status prescan(const std::string& path, const std::string& ext, uint64_t file_by
         const double count = std::strtod(c, &end);
         if (end == c || !(count >= 0))
           return bad("PLY header: element " + std::string(b) + " count '" + c + "' is not a count");
-        if (count > 1e12)
-          return bad("PLY header claims " + std::string(c) + " " + b + " elements");
+        if (count > 1e12) return bad("PLY header claims " + std::string(c) + " " + b + " elements");
         elements.push_back({b, static_cast<unsigned long long>(count), 0});
       }
       if (w == "property" && !elements.empty()) {
         // A list costs at least its count byte(s); a scalar its size (ASCII: a digit and a space).
-        const uint64_t sz = std::string(b) == "list" ? uint64_t(type_size(c)) : uint64_t(type_size(b));
+        const uint64_t sz =
+            std::string(b) == "list" ? uint64_t(type_size(c)) : uint64_t(type_size(b));
         elements.back().min_bytes += binary ? sz : 2;
       }
     }

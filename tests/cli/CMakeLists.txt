@@ -13,6 +13,8 @@ giv_cli_test(cli_roundtrip_genus1 roundtrip.sh 1)
 giv_cli_test(cli_errors errors.sh)
 giv_cli_test(cli_compare compare.sh)
 giv_cli_test(cli_samba samba.sh ${PROJECT_SOURCE_DIR})
+# Issue 23: hostile files (made by hostile.py), interrupted encodes, recovery, the player's checks.
+giv_cli_test(cli_hardening hardening.sh $<$<TARGET_EXISTS:giv_player>:$<TARGET_FILE:giv_player>>)
 set_tests_properties(cli_samba PROPERTIES SKIP_RETURN_CODE 77)
 
 # The embedding example (examples/player.c): chunked reading, tier choice, seek, decode range.

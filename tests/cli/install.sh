@@ -40,4 +40,16 @@ if [ -n "${CAPTURE_ENCODER:-}" ]; then
   [[ "$got" == "frames=5 tiers=2 units=5 idr="[1-5] ]] ||
     { echo "FAIL: installed encoder's file: '$got'"; exit 1; }
 fi
+# The player example built against the installed decoder and libavcodec adapter, as the README
+# suggests, decodes the file.
+if [ -f "$SRC/examples/player.c" ] && [ -f prefix/include/giv_dec_avcodec.h ]; then
+  unset LD_LIBRARY_PATH
+  cmake -S "$SRC/tests/install" -B consumer-player -DCMAKE_PREFIX_PATH="$PWD/prefix" \
+    -DPLAYER="$SRC/examples/player.c" > consumer-player.log
+  cmake --build consumer-player > consumer-player-build.log
+  expect 0 "player: 6 frames of tier 1" -- consumer-player/player v.giv played --tier 16
+else
+  echo "FAIL: the libavcodec adapter (giv_dec_avcodec.h) is not installed"
+  failures=$((failures + 1))
+fi
 finish

@@ -313,10 +313,10 @@ typedef struct giv_frame_info {
   uint32_t frame_count;    /* of that segment */
   uint64_t segment_offset; /* file offset of that segment's SEGM chunk */
   uint32_t layout_id;
-  uint32_t flags;    /* frame record flags */
-  float origin[3];   /* frame record: the dequantization origin ... */
-  float extent;      /* ... and extent */
-  uint32_t genus;    /* of the layout */
+  uint32_t flags;  /* frame record flags */
+  float origin[3]; /* frame record: the dequantization origin ... */
+  float extent;    /* ... and extent */
+  uint32_t genus;  /* of the layout */
   uint32_t node_count;
   uint32_t path_count;
   uint32_t tier_count;
