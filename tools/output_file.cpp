@@ -70,6 +70,7 @@ OutputFile::OutputFile(const std::string& path, const std::vector<std::string>& 
   // Beside the final file (a symbolic link's target), so that rename stays in one file system.
   target_ = path;
   if (exists) {
+    std::error_code ec;
     const fs::path real = fs::canonical(path, ec);
     if (!ec) target_ = real.string();
   }

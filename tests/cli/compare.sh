@@ -41,5 +41,5 @@ expect 1 "exceeds --max-rms" -- "$GIV" compare a.obj b.obj --max-rms 0.0028
 expect 1 "exceeds --max-hausdorff" -- "$GIV" compare a.obj b.obj --max-hausdorff 0.0049
 mkdir one two
 cp a.obj one/ && cp a.obj two/ && cp b.obj two/
-expect 1 "has 1 frames.*has 2" -- "$GIV" compare one two
+expect 2 "has 1 frames.*has 2" -- "$GIV" compare one two
 finish

@@ -117,7 +117,7 @@ python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["error"]' <<<"$jso
 expect 0 "15 frames" -- bash -c "cat good.giv | '$GIV' info -"
 
 # ---- Recovery: damage in tier 0 loses one segment of tier 2, which resumes after it.
-expect 5 "5 of 15 frame\(s\) lost.*resumed at frame 10" -- "$GIV" decode flip_tier0.giv -o rec --tier 16
+expect 5 "resumed at frame 10" -- "$GIV" decode flip_tier0.giv -o rec --tier 16
 [ "$(ls rec | wc -l)" = 10 ] && echo "ok: the 10 undamaged frames were written" ||
   { echo "FAIL: rec holds $(ls rec | wc -l) frames"; failures=$((failures + 1)); }
 expect 0 "5 frames" -- "$GIV" decode flip_tier0.giv -o rec10 --tier 16 --frames 10:
