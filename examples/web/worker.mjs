@@ -70,6 +70,8 @@ class Pipeline {
     this.tier = -1;
     this.skipBefore = 0; // frames before this are decoded but not reconstructed (after a seek)
     this.throttleMs = 0;
+    this.withNormals = false; // the page shades with facet normals
+    this.lookahead = 3;
     this.reconstructMs = 0;
     this.copyMs = 0;
     this.frames = 0;
@@ -98,8 +100,9 @@ class Pipeline {
       let timer;
       const woke = await new Promise((r) => { this.waiters.push(() => r(true)); timer = setTimeout(() => r(false), 100); });
       clearTimeout(timer);
-      if (!woke) return;
+      if (!woke) return false;
     }
+    return true;
   }
   async configure(tier, au) {
     const t = this.info.tiers[tier];
@@ -125,7 +128,12 @@ class Pipeline {
     // The chunk copies the bytes: au.data (WebAssembly memory) may change after this call.
     this.vd.decode(new EncodedVideoChunk({ type: au.isIdr ? 'key' : 'delta', timestamp: au.frame, data: au.data }));
     this.pending++;
-    await this.waitFor(() => this.vd.decodeQueueSize <= 2 && this.pending <= 16);
+    // Stay only `lookahead` pictures ahead of the outputs (so the file is fetched as it plays);
+    // when the decoder holds more pictures than that before it outputs one, the wait times out
+    // and the lookahead grows to the decoder's delay.
+    if (!(await this.waitFor(() => this.vd.decodeQueueSize <= 2 && this.pending <= this.lookahead))) {
+      this.lookahead = Math.min(16, this.lookahead + 1);
+    }
   }
   async flush() {
     if (this.tier < 0 || this.vd.state !== 'configured') return;
@@ -169,7 +177,7 @@ class Pipeline {
       const c1 = performance.now();
       if (this.throttleMs) while (performance.now() - c1 < this.throttleMs);
       const r0 = performance.now();
-      const mesh = this.dec.reconstruct(frame, meta.tier, pic, true);
+      const mesh = this.dec.reconstruct(frame, meta.tier, pic, this.withNormals);
       const r1 = performance.now();
       this.copyMs += c1 - c0;
       this.reconstructMs += r1 - r0;
@@ -354,11 +362,21 @@ class Playback {
     this.unacked++;
     this.window.frames++;
     const positions = mesh.positions.slice();
-    const indices = mesh.indices.slice();
-    const normals = mesh.normals.slice();
+    // Indices are sent only when they differ from the last ones sent (frames of a segment
+    // usually share their connectivity), so the page re-uploads only the positions.
+    let indices = null;
+    const last = this.lastIndices;
+    const same = last && last.gen === this.gen && last.data.length === mesh.indices.length &&
+      last.data.every((v, i) => v === mesh.indices[i]);
+    if (!same) {
+      indices = mesh.indices.slice();
+      this.connectivity = (this.connectivity || 0) + 1;
+      this.lastIndices = { gen: this.gen, data: indices.slice() };
+    }
+    const transfer = indices ? [positions.buffer, indices.buffer] : [positions.buffer];
     this.post({ type: 'frame', gen: this.gen, frame, tier: meta.tier, segment: meta.segment,
-      vertexCount: mesh.vertexCount, triangleCount: mesh.triangleCount, positions, indices, normals,
-      timing: t, stats: this.stats() }, [positions.buffer, indices.buffer, normals.buffer]);
+      vertexCount: mesh.vertexCount, triangleCount: mesh.triangleCount, positions, indices,
+      connectivity: this.connectivity, timing: t, stats: this.stats() }, transfer);
   }
   stats() {
     const p = this.pipeline;
