@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # The compat tier profile (--profile compat: H.264 High 8-bit 4:2:0, X, Y, Z as luma tiles):
-# a ladder with a 4:4:4 tier and a compat tier of the same grid, giv info's profile lines, verify,
+# a ladder with a 4:4:4 tier and a smaller compat tier, giv info's profile lines, verify,
 # decode, the distance against the 4:4:4 tier, and the option's errors. Off by default: an encode
 # with --profile 444 is the default encode byte for byte.
 # Usage: compat.sh GIV WORK_DIR
 source "$(dirname "$0")/lib.sh" "$1" "$2"
 
 "$GIV" synth -o src --frames 6 --genus 0 --seed 5
-"$GIV" encode -o v.giv --tiers 64,64 --profile 444,compat --qp 24,12 --gop 3 src > encode.out
+"$GIV" encode -o v.giv --tiers 64,48 --profile 444,compat --qp 24,12 --gop 3 src > encode.out
 cat encode.out
-grep -qE "tier 1: 64x64 8-bit compat" encode.out || { echo "FAIL: no compat tier in the summary"; exit 1; }
+grep -qE "tier 1: 48x48 8-bit compat" encode.out || { echo "FAIL: no compat tier in the summary"; exit 1; }
 "$GIV" info v.giv | tee info.out
 grep -qE "GIV 1\.1" info.out || { echo "FAIL: a file with a compat tier is not version 1.1"; exit 1; }
 grep -qE "High 4:4:4 Predictive, chroma_format 3, layout planes \(picture 64x64\), codec avc1\.F400" info.out \
   || { echo "FAIL: no 4:4:4 profile line"; exit 1; }
-grep -qE "High, chroma_format 1, layout luma-tiles \(picture 192x64\), codec avc1\.64" info.out \
+grep -qE "High, chroma_format 1, layout luma-tiles \(picture 144x48\), codec avc1\.64" info.out \
   || { echo "FAIL: no luma-tiles profile line"; exit 1; }
 "$GIV" info v.giv --json > info.json
 python3 - <<'PY'
@@ -34,9 +34,9 @@ python3 - <<'PY'
 import json
 a = json.load(open("c444.json"))["hausdorff_relative_mean"]
 b = json.load(open("ccompat.json"))["hausdorff_relative_mean"]
-print("mean Hausdorff 4:4:4 10-bit qp 24: %.5f, compat qp 12: %.5f" % (a, b))
+print("mean Hausdorff 4:4:4 10-bit 64 qp 24: %.5f, compat 48 qp 12: %.5f" % (a, b))
 # Misplaced tiles or a wrong step would be off by the size of the shape.
-assert b < 2 * a + 0.002, (a, b)
+assert b < 3 * a + 0.002, (a, b)
 PY
 "$GIV" encode -o d.giv --tiers 64 --qp 24 --gop 3 src > /dev/null
 "$GIV" encode -o p.giv --tiers 64 --qp 24 --gop 3 --profile 444 src > /dev/null
