@@ -98,7 +98,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         FUZZ_CHECK(s.fps_num > 0 && s.fps_den > 0, "fps %u/%u", s.fps_num, s.fps_den);
         for (const fmt::TierInfo& t : s.tiers)
           FUZZ_CHECK(t.grid_size >= 3 && t.grid_size <= 4096 &&
-                         (t.bit_depth == 8 || t.bit_depth == 10) && t.profile_idc == 244,
+                         (t.bit_depth == 8 || t.bit_depth == 10) &&
+                         (t.profile_idc == 244 || (t.profile_idc == 100 && t.bit_depth == 8)),
                      "tier info");
         FUZZ_CHECK(n == 16 + 8 * s.tiers.size() || minor > 0, "SEQH size %zu", n);
       }

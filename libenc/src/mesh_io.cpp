@@ -65,6 +65,11 @@ Status prescan(const std::string& path, const std::string& ext, uint64_t file_by
     while (std::getline(in, line)) {
       ++number;
       const std::string at = path + ":" + std::to_string(number) + ": ";
+      // A NUL hides the rest of the line from this scan but not from OpenMesh's reader.
+      if (line.find('\0') != std::string::npos)
+        return Status(StatusCode::kBadMesh, at + "NUL byte in a text OBJ file");
+      // OpenMesh's reader skips leading blanks before the keyword: so does this scan.
+      line.erase(0, std::min(line.size(), line.find_first_not_of(" \t\r\v\f")));
       if (line.size() < 2 || (line[1] != ' ' && line[1] != '\t')) continue;
       const char* p = line.c_str() + 2;
       if (line[0] == 'v') {
@@ -83,6 +88,7 @@ Status prescan(const std::string& path, const std::string& ext, uint64_t file_by
           p = end;
         }
       } else if (line[0] == 'f') {
+        int refs = 0;
         while (*p) {
           while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
           if (!*p) break;
@@ -97,8 +103,10 @@ Status prescan(const std::string& path, const std::string& ext, uint64_t file_by
                                                     ", the file has " + std::to_string(vertices) +
                                                     " vertices");
           p = end;
+          ++refs;
           while (*p && *p != ' ' && *p != '\t') ++p;  // the /vt/vn part
         }
+        if (refs < 3) return Status(StatusCode::kBadMesh, at + "face with fewer than 3 vertices");
       }
     }
     return Status::ok();
